@@ -4,11 +4,12 @@ from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 
 import numpy as np
 
 from ..integral.linearise import IntegralTrim, trim_integral
-from ..integral.model import IntegralModel, IntegralOptions
+from ..integral.model import INCREMENTAL_MODELS, INTEGRATIONS, IntegralModel, IntegralOptions
 from ..model import Model
 from .common import ArgumentError
 
@@ -26,8 +27,17 @@ def add_flight_point_arguments(p: argparse.ArgumentParser) -> None:
                    help="structural model (default [integral].structure)")
     p.add_argument("--aerodynamics", choices=("unsteady", "steady"), default=None,
                    help="UVLM lag states or their quasi-steady limit (default [integral].aerodynamics)")
-    p.add_argument("--integration", choices=("rigid-database", "incremental-gust"), default=None,
-                   help="model integration option of seed 4.2 (default [integral].integration)")
+    p.add_argument("--integration", choices=INTEGRATIONS, default=None,
+                   help="model integration option of seed 4.2: rigid-database (4.2.1), residual-model (4.2.2), "
+                        "incremental-gust (4.2.3) (default [integral].integration)")
+    p.add_argument("--incremental-model", type=int, choices=sorted(INCREMENTAL_MODELS), default=None, metavar="N",
+                   help="incremental aircraft model 1-4 of seed table 5.1 (1 rigid, 2 quasi-flexible, 3 flexible with "
+                        "steady, 4 flexible with unsteady aerodynamics; integration 4.2.3); fixes --structure, "
+                        "--aerodynamics and --integration")
+    p.add_argument("--aero-database", default=None, metavar="FILE.npz",
+                   help="quasi-steady loads from a tabulated database (symaero.aero.database format, with stall "
+                        "and control tables) instead of the model's steady VLM unit solutions; 'none' for the VLM "
+                        "(default [integral].aero_database)")
     p.add_argument("--modes", type=int, default=None, metavar="N", help="elastic modes (default [integral].modes)")
 
 
@@ -48,8 +58,17 @@ def build_and_trim(model: Model, args: argparse.Namespace, quiet: bool = False) 
         raise ArgumentError(f"--altitude {args.altitude}: ISA model covers 0 ... 20000 m here")
     if args.modes is not None and args.modes < 1:
         raise ArgumentError("--modes must be at least 1")
-    opts = IntegralOptions.from_model(model, structure=args.structure, aerodynamics=args.aerodynamics,
-                                      integration=args.integration, modes=args.modes)
+    database = args.aero_database
+    if database is not None and database.lower() == "none":
+        database = ""
+    elif database is not None and not Path(database).is_file():
+        raise ArgumentError(f"--aero-database {database}: no such file")
+    try:
+        opts = IntegralOptions.from_model(model, structure=args.structure, aerodynamics=args.aerodynamics,
+                                          integration=args.integration, modes=args.modes,
+                                          incremental_model=args.incremental_model, aero_database=database)
+    except ValueError as exc:
+        raise ArgumentError(str(exc)) from None
     say = (lambda msg: None) if quiet else (lambda msg: print(f"[symaero] {msg}", file=sys.stderr, flush=True))
     im = IntegralModel(model, speed, args.altitude, opts, progress=say)
     man = maneuver_of(args)

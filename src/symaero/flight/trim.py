@@ -281,7 +281,8 @@ def trim(aircraft: RigidAircraft, speed: float, altitude: float, maneuver: str =
     sol = solver(x0=z0 / zscale, lbx=lbz, ubx=ubz, lbg=0.0, ubg=0.0)
     stats = solver.stats()
     zopt = np.asarray(sol["x"]).ravel() * zscale
-    resid_f = ca.Function("resid", [z], [g, F_total, ex["F_aero"], ex["rho"]])
+    F_aero = ca.substitute(ex["F_aero"], T, ca.repmat(tau * thrust_scale, ne, 1))  # thrust bends a flexible wing
+    resid_f = ca.Function("resid", [z], [g, F_total, F_aero, ex["rho"]])
     gval, Ft, Fa, rho = (np.asarray(v).ravel() for v in resid_f(zopt))
     residual = float(np.max(np.abs(gval / gscale)))
     status = str(stats.get("return_status", "unknown"))

@@ -11,19 +11,28 @@
 * ``p``: none yet (the flight point's constants are in the graph as constant matrices);
 * ``y``: aerodynamic totals, load factor, monitor-station loads by force summation (3.4.3).
 
-Loads (model integration option of 4.2.1, "rigid database"; 4.2.3 "incremental gust" drops
-the quasi-steady loads on the elastic DoF): nodal loads
-``P_g = G_Ag^T P_A^QS(rigid state, controls) + q (A0 eta + A1 etadot + A2 etaddot + A0G w + A1G wdot + D x_A)``
-with the quasi-steady VLM loads of :mod:`.quasi_steady` and the RFA form of the linear UVLM
-in modal coordinates (input shapes ``G_Ag Phi_gE``, outputs ``G_Ag^T``); ``Q_E = Phi_gE^T P_g``,
-``{F_B; M_B} = Phi_gR^T P_g`` (body axes about the CG; rigid modes from the structure) plus
-thrust and the drag polar. The static aeroelastic effect is counted once: the quasi-steady
-loads are rigid, the elastic increment comes only from the UVLM's ``A0 eta`` (its steady
-AIC). The modal equation is solved for ``etaddot`` with the aerodynamic mass
-``M_EE - q Phi^T A2`` (a small symbolic solve, the only one in the graph); the lag states
-follow. Numerics constant for the flight point (influence matrices, spline, modes) enter as
-constant matrices; what depends on the state (kinematics, dynamic pressure with the altitude,
-the Kutta-Joukowski products) is symbolic, so the jacobians are exact.
+Loads, model integration options of 4.2 (EQUATIONS.md 4.2): nodal loads
+``P_g = G_Ag^T P_A^NL + q (A0 (eta - eta0) + A1 etadot + A2 etaddot + A0G w + A1G wdot + D x_A)``
+with the quasi-steady loads ``P_A^NL`` of the rigid state and controls (VLM unit solutions,
+:mod:`.quasi_steady`, or a tabulated database with stall, :mod:`.database_loads`) and the RFA
+form of the linear UVLM in modal coordinates (input shapes ``G_Ag Phi_gE``, outputs ``G_Ag^T``);
+``Q_E = Phi_gE^T (P_g + thrust)``, ``{F_B; M_B} = Phi_gR^T P_g`` (body axes about the CG; rigid
+modes from the structure) plus thrust and the drag polar.
+
+* ``rigid-database`` (4.2.1): ``P_A^NL(rigid)`` on all DoF, ``eta0 = 0``;
+* ``residual-model`` (4.2.2): ``P_A^NL(qflex)`` on all DoF and ``eta0 = K_EE^-1 Phi_gE^T P_g^NL``,
+  the instantaneous quasi-static deflection under the database loads;
+* ``incremental-gust`` (4.2.3): ``P_A^NL(qflex)`` on the rigid DoF only (``Q_ER = Q_EC = 0``),
+  ``eta0 = 0``.
+
+The static aeroelastic effect is counted once in each: with the VLM's own data the three have
+the same static equilibria and 4.2.2 is the same dynamic model as 4.2.1 (tests). The modal
+equation is solved for ``etaddot`` with the aerodynamic mass ``M_EE - q Phi^T A2`` (a small
+symbolic solve); the lag states follow. Numerics constant for the flight point (influence
+matrices, spline, modes) enter as constant matrices; what depends on the state (kinematics,
+dynamic pressure with the altitude, the Kutta-Joukowski products, the database look-up) is
+symbolic, so the jacobians are exact. The seed's incremental models 1-4 (table 5.1) are the
+``incremental_model`` option (:data:`INCREMENTAL_MODELS`).
 """
 
 from __future__ import annotations
@@ -31,6 +40,7 @@ from __future__ import annotations
 import dataclasses
 import time
 from dataclasses import dataclass
+from pathlib import Path
 
 import casadi as ca
 import numpy as np
@@ -51,14 +61,37 @@ from ..geometry.lattice import Lattice, build_lattice
 from ..model.definition import Model
 from ..structure.modes import ModalModel, free_free_modes
 from ..structure.stick import StructuralModel, build_structure
+from .database_loads import DatabaseQuasiSteady
 from .quasi_steady import QuasiSteadyAero
 
 G0 = 9.80665
 
 
+#: the incremental aircraft models of seed table 5.1 (chapter 5 uses integration 4.2.3): which
+#: aerodynamics and structure each number stands for, read from the text of 5.3-5.6 ("Model 2:
+#: quasi-static structural flexibility", "Model 3: structural dynamics with quasi-steady
+#: aerodynamics", "Model 4: in addition unsteady aerodynamics"; Model 1 is rigid)
+INCREMENTAL_MODELS: dict[int, dict[str, str]] = {
+    1: {"aerodynamics": "steady", "structure": "rigid", "integration": "incremental-gust"},
+    2: {"aerodynamics": "steady", "structure": "quasi-flexible", "integration": "incremental-gust"},
+    3: {"aerodynamics": "steady", "structure": "flexible", "integration": "incremental-gust"},
+    4: {"aerodynamics": "unsteady", "structure": "flexible", "integration": "incremental-gust"},
+}
+
+INTEGRATIONS = ("rigid-database", "residual-model", "incremental-gust")
+
+
 @dataclass(frozen=True)
 class IntegralOptions:
-    """Choices of the integral model (``[integral]`` table, overridable on the command line)."""
+    """Choices of the integral model (``[integral]`` table, overridable on the command line).
+
+    ``integration`` is the model integration option of seed 4.2: ``rigid-database`` (4.2.1),
+    ``residual-model`` (4.2.2, quasi-flexible database + UVLM increments about the
+    instantaneous quasi-static deflection) or ``incremental-gust`` (4.2.3). ``incremental_model``
+    1-4 selects one of the seed's table 5.1 models (:data:`INCREMENTAL_MODELS`) and fixes
+    ``aerodynamics``, ``structure`` and ``integration``. ``aero_database`` is a database file
+    (:mod:`symaero.aero.database`) for the quasi-steady loads; empty: the VLM's unit solutions.
+    """
 
     integration: str = "rigid-database"
     aerodynamics: str = "unsteady"
@@ -68,11 +101,32 @@ class IntegralOptions:
     wake_length: float = 0.0
     wake_tol: float = 1e-4
     cd0: float = 0.02
+    incremental_model: int = 0
+    aero_database: str = ""
 
     @classmethod
     def from_model(cls, model: Model, **overrides) -> "IntegralOptions":
+        """Options of the model's ``[integral]`` table with ``overrides`` (``None`` = keep).
+
+        Raises ValueError when an explicit ``structure``/``aerodynamics``/``integration``
+        contradicts the chosen ``incremental_model``.
+        """
         t = dict(model.extra.get("integral") or {})
-        t.update({k: v for k, v in overrides.items() if v is not None})
+        explicit = {k: v for k, v in overrides.items() if v is not None}
+        t.update(explicit)
+        number = int(t.get("incremental_model", 0) or 0)
+        if number:
+            if number not in INCREMENTAL_MODELS:
+                raise ValueError(f"incremental model {number}: seed table 5.1 has models 1-4")
+            for k, v in INCREMENTAL_MODELS[number].items():
+                if k in explicit and explicit[k] != v:
+                    raise ValueError(f"incremental model {number} (seed table 5.1) has {k} '{v}', not '{explicit[k]}'")
+                t[k] = v
+        if t.get("aero_database") and model.path:
+            path = Path(t["aero_database"])
+            if not path.is_absolute() and not path.exists():
+                path = Path(model.path).parent / path
+            t["aero_database"] = str(path)
         return cls(**{f.name: t[f.name] for f in dataclasses.fields(cls) if f.name in t})
 
 
@@ -175,16 +229,31 @@ class IntegralModel:
         if "structure" not in model.extra:
             raise ModelError(model.path, "structure", None, "the integral model needs a [structure] table (masses and stiffness)")
         self.structure = build_structure(model)
+        if opt.integration not in INTEGRATIONS:
+            raise ModelError(model.path, "integral", "integration", f"'{opt.integration}' is not one of {', '.join(INTEGRATIONS)}")
+        # elastic DoF in the state (nE) and modes of the aero-structure data (nQ): a rigid
+        # aircraft with a quasi-flexible database (4.2.2, 4.2.3) still needs the modes for the
+        # quasi-static deflection of the VLM-generated data
         nE = 0 if opt.structure == "rigid" else opt.modes
-        self.modal: ModalModel = free_free_modes(self.structure, max(nE, 1))
+        nQ = nE if (nE or opt.integration == "rigid-database" or opt.aero_database) else opt.modes
+        self.nQ = nQ
+        self.modal: ModalModel = free_free_modes(self.structure, max(nQ, 1))
         self.cg = self.modal.cg
         say(f"structure: {self.structure.n_g} nodes, mass {self.modal.total_mass / 1000:.1f} t")
         self.spline: Spline = build_spline(self.structure, self.lattice)
-        vlm = SteadyVLM(model, self.mach, lattice=self.lattice)
-        self.qs = QuasiSteadyAero.from_vlm(vlm, opt.cd0)
-        say(f"quasi-steady VLM data ({time.perf_counter() - t0:.1f} s)")
+        self.dynamic_pressure = 0.5 * a.density * self.speed**2
+        if opt.aero_database:
+            self.qs = DatabaseQuasiSteady.from_file(opt.aero_database, self.lattice, self.mach, self.dynamic_pressure, opt.cd0)
+            if opt.integration != "rigid-database" and not self.qs.has_quasi_flexible:
+                raise ModelError(model.path, "integral", "aero_database",
+                                 f"integration '{opt.integration}' needs quasi-flexible tables; {opt.aero_database} is rigid only")
+            say(f"quasi-steady loads from the database {Path(opt.aero_database).name}")
+        else:
+            vlm = SteadyVLM(model, self.mach, lattice=self.lattice)
+            self.qs = QuasiSteadyAero.from_vlm(vlm, opt.cd0)
+            say(f"quasi-steady VLM data ({time.perf_counter() - t0:.1f} s)")
         self.Phi_R = self.modal.Phi_gR
-        self.Phi_E = self.modal.Phi_gE[:, :nE]
+        self.Phi_E = self.modal.Phi_gE[:, :nQ]
         self.nE = nE
         self.G = self.spline.G_Ag.tocsr()
         self.stations = monitor_stations(model, self.structure, self.cg)
@@ -229,7 +298,7 @@ class IntegralModel:
             raise RuntimeError("surface lattice of the UVLM differs from the full lattice")
         rows6 = (6 * ks[:, None] + np.arange(6)[None, :]).ravel()
         Gs = self.G[rows6]  # (6NPs, 6NG)
-        modes = {f"eta_{i + 1}": np.asarray(Gs @ self.Phi_E[:, i]).ravel() for i in range(self.nE)}
+        modes = {f"eta_{i + 1}": np.asarray(Gs @ self.Phi_E[:, i]).ravel() for i in range(self.nQ)}
         gusts = {}
         for j in range(ks.size):
             g = np.zeros(3 * ks.size)
@@ -369,7 +438,10 @@ class IntegralModel:
         """A state of :meth:`equilibrium_view` padded with the (zero) lag states."""
         return np.concatenate([np.asarray(x_equilibrium, float), np.zeros(self.nA)])
 
-    def _equations(self, x, u, w, nA):
+    def _equations(self, x, u, w, nA, lag_loads=None):
+        """Expressions of the model. ``lag_loads`` (optional, ``(6NG,)`` nodal loads per q)
+        replaces ``D x_A`` (for partitioned integrators that advance the linear lag system
+        themselves); the returned dict then still holds ``xdot`` with the lag rows."""
         opt = self.options
         nE = self.nE
         s = self.state.split(x)
@@ -383,34 +455,49 @@ class IntegralModel:
         om_geom = ca.mtimes(D, om_B)
         V = ca.norm_2(V_B)
         q = 0.5 * rho * V**2
-        P_A = self.qs.panel_loads(V_geom, om_geom, ui["controls"], rho)
-        Gt = constant_matrix(self.G.T)
-        P_qs = ca.mtimes(Gt, P_A)
+        integration = opt.integration
+        flexible = nE > 0 and opt.structure == "flexible"
+        qflex = nE > 0 and opt.structure == "quasi-flexible"
+        PhiE = self.Phi_E
+        # quasi-steady nodal loads of the database: rigid (4.2.1) or quasi-flexible (4.2.2, 4.2.3)
+        P_qs = self._quasi_steady_nodal_loads(V_geom, om_geom, ui["controls"], rho, q,
+                                              quasi_flexible=integration != "rigid-database")
         rf = self.rfa
         gust, gustd = wi["w_gust"], wi["w_gust_dot"]
         y_uv = ca.mtimes(ca.DM(rf.A0G), gust) + ca.mtimes(ca.DM(rf.A1G), gustd)
-        flexible = nE > 0 and opt.structure == "flexible"
-        qflex = nE > 0 and opt.structure == "quasi-flexible"
+        if lag_loads is not None:
+            y_uv = y_uv + lag_loads
+        elif nA:
+            y_uv = y_uv + ca.mtimes(ca.DM(rf.D), s["x_A"])
+        PhiEt = constant_matrix(PhiE.T[:nE]) if nE else None
+        # generalised elastic forces of the database (Q_ER + Q_EC; zero in 4.2.3) and of the
+        # engines (Q_Eadd: thrust on the pylons bends the wing)
+        Q_db = ca.mtimes(PhiEt, P_qs) if nE and integration != "incremental-gust" else ca.DM.zeros(nE)
+        Q_add = (ca.mtimes(constant_matrix(PhiE.T[:nE] @ self.thrust_nodal), ui["thrust"])
+                 if nE and self.engines else ca.DM.zeros(nE))
+        K = np.diag(self.modal.omega[:nE] ** 2)
+        A0E = PhiE.T[:nE] @ rf.A0[:, :nE]
+        if integration == "residual-model" and nE:
+            # 4.2.2: the UVLM's steady stiffness acts on the deflection beyond the quasi-static
+            # one of the database loads, eta_E0 = K_EE^-1 (Q_ER + Q_EC) (thrust is not in the
+            # database's corrections, so Q_Eadd is left out of eta_E0)
+            eta0 = ca.mtimes(ca.DM(np.diag(1.0 / self.modal.omega[:nE] ** 2)), Q_db)
+        else:
+            eta0 = ca.DM.zeros(nE)
         if flexible:
             eta, etad = s["eta"], s["eta_dot"]
-            y_uv = y_uv + ca.mtimes(constant_matrix(rf.A0), eta) + ca.mtimes(constant_matrix(rf.A1), etad)
-        if nA:
-            y_uv = y_uv + ca.mtimes(ca.DM(rf.D), s["x_A"])
-        PhiE = self.Phi_E
-        Q_qs = ca.mtimes(constant_matrix(PhiE.T), P_qs) if opt.integration == "rigid-database" else ca.DM.zeros(nE)
-        K = np.diag(self.modal.omega[:nE] ** 2)
-        if flexible:
+            y_uv = y_uv + ca.mtimes(constant_matrix(rf.A0[:, :nE]), eta - eta0) + ca.mtimes(constant_matrix(rf.A1[:, :nE]), etad)
             B = np.diag(2 * self.modal.damping[:nE] * self.modal.omega[:nE])
-            Qn = Q_qs + q * ca.mtimes(constant_matrix(PhiE.T), y_uv)
-            A2E = PhiE.T @ rf.A2  # (nE, nE)
+            Qn = Q_db + Q_add + q * ca.mtimes(PhiEt, y_uv)
+            A2E = PhiE.T[:nE] @ rf.A2[:, :nE]  # (nE, nE)
             Meff = ca.DM.eye(nE) - q * ca.DM(A2E)
             etadd = ca.solve(Meff, Qn - ca.mtimes(constant_matrix(B), etad) - ca.mtimes(constant_matrix(K), eta))
-            y_uv = y_uv + ca.mtimes(constant_matrix(rf.A2), etadd)
+            y_uv = y_uv + ca.mtimes(constant_matrix(rf.A2[:, :nE]), etadd)
         elif qflex:
-            # static elastic equilibrium at every instant: (K - q Phi^T A0) eta = Q (4.2 quasi-flexible)
-            A0E = PhiE.T @ rf.A0
-            eta = ca.solve(ca.DM(K) - q * ca.DM(A0E), Q_qs + q * ca.mtimes(constant_matrix(PhiE.T), y_uv))
-            y_uv = y_uv + ca.mtimes(constant_matrix(rf.A0), eta)
+            # static elastic equilibrium at every instant:
+            # K eta = Q_db + Q_add + q Phi^T (A0 (eta - eta0) + y_rest)
+            eta = ca.solve(ca.DM(K) - q * ca.DM(A0E), Q_db + Q_add + q * ca.mtimes(PhiEt, y_uv) - q * ca.mtimes(ca.DM(A0E), eta0))
+            y_uv = y_uv + ca.mtimes(constant_matrix(rf.A0[:, :nE]), eta - eta0)
             etadd = ca.DM.zeros(nE)
         else:
             etadd = ca.DM.zeros(0)
@@ -426,7 +513,7 @@ class IntegralModel:
         thrust = ui["thrust"]
         mp = MassProperties(self.modal.total_mass, *_inertia_components(self.modal.inertia_body))
         M_B_aero = M_B
-        Q_E = (Q_qs + q * ca.mtimes(constant_matrix(PhiE.T), y_uv)) if flexible else ca.MX(0, 1)
+        Q_E = (Q_db + Q_add + q * ca.mtimes(PhiEt, y_uv)) if flexible else ca.MX(0, 1)
         xdot_rb = self.eom.rhs(x[: self.eom.state.size], thrust, F_B, M_B, Q_E, ca.DM(mp.vector()))
         parts = [xdot_rb]
         if nA:
@@ -441,7 +528,7 @@ class IntegralModel:
         P_ext = P_g + (ca.mtimes(constant_matrix(self.thrust_nodal), thrust) if self.engines else 0)
         L_g = P_ext - ca.mtimes(constant_matrix(M_gg @ self.Phi_R), a_R)
         if flexible:
-            L_g = L_g - ca.mtimes(constant_matrix(M_gg @ PhiE), etadd)
+            L_g = L_g - ca.mtimes(constant_matrix(M_gg @ PhiE[:, :nE]), etadd)
         mon = ca.mtimes(constant_matrix(self.S_mon), L_g) if self.stations else ca.DM.zeros(0)
         S, c, b = self.model.reference.S, self.model.reference.c, self.model.reference.b
         alpha = ca.atan2(V_B[2], V_B[0])
@@ -460,7 +547,31 @@ class IntegralModel:
         outs.append(mon)
         F_T, M_T = self.eom.thrust_loads(thrust)
         return {"xdot": xdot, "y": ca.vertcat(*outs), "y_names": names, "F_aero": F_B, "M_aero": M_B_aero, "L_g": L_g,
-                "F_total": F_B + F_T, "M_total": M_B_aero + M_T, "rho": rho}
+                "F_total": F_B + F_T, "M_total": M_B_aero + M_T, "rho": rho, "etadd": etadd,
+                "q": q}
+
+    def _quasi_steady_nodal_loads(self, V_geom, om_geom, controls, rho, q, quasi_flexible: bool):
+        """Nodal loads ``G_Ag^T P_A^NL`` of the quasi-steady data, rigid or quasi-flexible (4.2).
+
+        A tabulated database supplies its own quasi-flexible tables. With the VLM's unit
+        solutions the quasi-flexible loads are formed here, exactly as a database generator
+        would: the static elastic equilibrium of the free aircraft in the modes of the model,
+        ``(K_EE - q Phi^T A0) eta_qs = Phi^T P^NL(rigid)``, and ``P^NL(qflex) = P^NL(rigid) + q A0 eta_qs``
+        with the UVLM's steady aerodynamic stiffness ``A0`` (mean axes: the free-free modes take
+        no load from the rigid-body accelerations). Hence, with these data, 4.2.1, 4.2.2 and
+        4.2.3 have the same static equilibria (the static aeroelastic effect counted once).
+        """
+        Gt = constant_matrix(self.G.T)
+        if quasi_flexible and isinstance(self.qs, DatabaseQuasiSteady):
+            return ca.mtimes(Gt, self.qs.panel_loads(V_geom, om_geom, controls, rho, flexible=True))
+        P_r = ca.mtimes(Gt, self.qs.panel_loads(V_geom, om_geom, controls, rho))
+        if not quasi_flexible or not self.nQ:
+            return P_r
+        A0 = self.rfa.A0[:, :self.nQ]
+        A0E = self.Phi_E.T @ A0
+        K = np.diag(self.modal.omega[:self.nQ] ** 2)
+        eta_qs = ca.solve(ca.DM(K) - q * ca.DM(A0E), ca.mtimes(constant_matrix(self.Phi_E.T), P_r))
+        return P_r + q * ca.mtimes(constant_matrix(A0), eta_qs)
 
     # -- convenience ---------------------------------------------------------------------------
     def zero_disturbance(self) -> np.ndarray:

@@ -28,10 +28,19 @@ MONITOR_SCHEMA: dict[str, Field] = {
 }
 
 INTEGRAL_SCHEMA: dict[str, Field] = {
-    "integration": Field("str", "model integration option of seed 4.2: 'rigid-database' (4.2.1: quasi-steady "
-                         "rigid loads on rigid and elastic DoF, UVLM for elastic and gust increments) or "
-                         "'incremental-gust' (4.2.3: quasi-steady loads on the rigid DoF only)",
-                         default="rigid-database", choices=("rigid-database", "incremental-gust")),
+    "integration": Field("str", "model integration option of seed 4.2: 'rigid-database' (4.2.1: rigid quasi-steady "
+                         "loads on rigid and elastic DoF, UVLM for elastic and gust increments), 'residual-model' "
+                         "(4.2.2: quasi-flexible quasi-steady loads, UVLM increments about the quasi-static "
+                         "deflection) or 'incremental-gust' (4.2.3: quasi-flexible quasi-steady loads on the "
+                         "rigid DoF only, UVLM for gust and the elastic response to it)",
+                         default="rigid-database", choices=("rigid-database", "residual-model", "incremental-gust")),
+    "incremental_model": Field("int", "incremental aircraft model of seed table 5.1 (integration 4.2.3): 1 rigid, "
+                               "2 quasi-flexible, 3 flexible with steady aerodynamics, 4 flexible with unsteady "
+                               "aerodynamics; fixes integration, aerodynamics and structure (0: not used)",
+                               default=0, choices=(0, 1, 2, 3, 4)),
+    "aero_database": Field("str", "quasi-steady aerodynamic database file (.npz of symaero.aero.database, path "
+                           "relative to the model file) for the quasi-steady loads, with its stall breaks and "
+                           "control tables; empty: unit solutions of the model's own steady VLM", default=""),
     "aerodynamics": Field("str", "'unsteady' (UVLM lag states) or 'steady' (lag states dropped, the quasi-steady "
                           "limit of the same UVLM)", default="unsteady", choices=("unsteady", "steady")),
     "structure": Field("str", "'flexible' (elastic modes), 'quasi-flexible' (elastic modes in static equilibrium at "

@@ -45,7 +45,7 @@ class Field:
     doc: str
     required: bool = False
     default: Any = None
-    choices: tuple[str, ...] | None = None
+    choices: tuple | None = None
     positive: bool = False
     nonnegative: bool = False
     schema: dict[str, "Field"] | None = None
@@ -69,6 +69,8 @@ def _convert(value: Any, f: Field, file: str, where: str, key: str) -> Any:
         if not isinstance(value, int) or isinstance(value, bool):
             raise bad(f"expected an integer, got {type(value).__name__} {value!r}")
         out = int(value)
+        if f.choices is not None and out not in f.choices:
+            raise bad(f"{out} is not one of {', '.join(str(c) for c in f.choices)}")
     elif k == "bool":
         if not isinstance(value, bool):
             raise bad(f"expected true or false, got {value!r}")
@@ -159,7 +161,7 @@ def schema_reference(schema: dict[str, Field], prefix: str = "") -> list[str]:
             subs.append((key, f))
             continue
         req = "required" if f.required else f"default `{_toml_value(f.default)}`"
-        ch = f" (one of {', '.join(f.choices)})" if f.choices else ""
+        ch = f" (one of {', '.join(str(c) for c in f.choices)})" if f.choices else ""
         lines.append(f"| `{key}` | {f.kind} | {req} | {f.doc}{ch} |")
     out = []
     if lines:
