@@ -209,3 +209,193 @@ def test_corrected_uvlm_reproduces_finer_model_strip_loads(coarse_fine):
     assert np.abs(Sc @ Q @ Fp @ Dc - Pc).max() > 1e3 * np.abs(Qc @ Dc - Pc).max()
     # the unsteady term moves too: D~2 = Dbar2 F_c differs from Dbar2
     assert np.abs(D2t - D2).max() > 1e-3 * np.abs(D2).max()
+
+
+# ----------------------------------------------------------------------------------------------
+# §2.3.2 on a lattice: a coarse swept wing corrected to a finer one's strip loads; the loops move
+# ----------------------------------------------------------------------------------------------
+def _swept(tmp, nc, ns):
+    import re
+    from pathlib import Path
+
+    from symaero.model import load_model
+
+    text = (Path(__file__).parents[1] / "models" / "swept_wing.toml").read_text()
+    text = re.sub(r"n_chord = \d+", f"n_chord = {nc}", text)
+    text = re.sub(r"n_span = \d+", f"n_span = {ns}", text)
+    f = tmp / f"sw_{nc}_{ns}.toml"
+    f.write_text(text)
+    return load_model(str(f))
+
+
+def _cases(lin):
+    """alpha (d = -V), pitch rate (d = -(x - x_ref) 2V/c) and parabolic twist at the collocation points."""
+    lat, ref, V = lin.lattice, lin.model.reference, lin.V
+    x, y = lat.collocation[:, 0], lat.collocation[:, 1]
+    return np.column_stack([-V * np.ones(lat.n_panels), -(x - ref.point[0]) * 2 * V / ref.c, -V * (y / 15.0) ** 2])
+
+
+def _modes(lin):
+    from symaero.aero.motions import heave_mode, pitch_mode
+
+    lat, ref = lin.lattice, lin.model.reference
+    return np.stack([heave_mode(lat, ref.c), pitch_mode(lat, np.asarray(ref.point))], axis=1)
+
+
+@pytest.fixture(scope="module")
+def swept_pair(tmp_path_factory):
+    """Coarse (4 x 2 per half) and fine (8 x 4 per half) swept wings, wake dx = c_ref/8, 15 m long."""
+    from symaero.aero.linear_uvlm import LinearUVLM, OutputSet
+    from symaero.analysis.steady_correction import strip_target_outputs
+
+    d = tmp_path_factory.mktemp("swept")
+    kw = dict(wake_dx=3.655 / 8, wake_length=15.0)
+    lc = LinearUVLM(_swept(d, 4, 2), **kw)
+    lf = LinearUVLM(_swept(d, 8, 4), **kw)
+    so = lc.total_outputs(per_surface=False, strips=True)
+    sel = [i for i, n in enumerate(so.names) if n.startswith(("cl_", "cm_"))]
+    tc = OutputSet(so.Y[sel], [so.names[i] for i in sel])
+    tf = strip_target_outputs(lf.lattice, lc.lattice)
+    Dc, Df = _cases(lc), _cases(lf)
+    Pc = lf.frequency_response(np.array([0.0]), Df, tf)[0].real  # fine steady strip loads on the coarse strips
+    NP = lc.n_panels
+    Q = lc.steady_aic(OutputSet(sp.identity(6 * NP, format="csr"), [str(i) for i in range(6 * NP)]))
+    cl = OutputSet(so.Y[[so.names.index("CL")]], ["CL"])
+    clf = OutputSet(lf.total_outputs(per_surface=False).Y[[0]], ["CL"])
+    return dict(lc=lc, lf=lf, tc=tc, tf=tf, Dc=Dc, Df=Df, Pc=Pc, Q=Q, cl=cl, clf=clf)
+
+
+def _routes(u, P=None):
+    """F_c of the seed's square-AIC route (W = |Q_n|^(1/2)) and of the downwash-space route."""
+    from symaero.analysis.steady_correction import square_aic
+
+    P = u["Pc"] if P is None else P
+    Qn, G, _ = square_aic(u["Q"], u["lc"].lattice)
+    Sn = np.asarray((u["tc"].Y @ G).todense())
+    F_aic, _ = downwash_correction(Qn, aic_correction(Qn, Sn, u["Dc"], P).delta)
+    F_dw, _ = downwash_space_correction(np.asarray(u["tc"].Y @ u["Q"]), np.eye(u["tc"].Y.shape[0]), u["Dc"], P)
+    return {"aic": F_aic, "downwash": F_dw}
+
+
+def test_strip_target_outputs_match_total_outputs_and_conserve_lift(swept_pair):
+    from symaero.analysis.steady_correction import strip_target_outputs
+
+    u = swept_pair
+    same = strip_target_outputs(u["lc"].lattice, u["lc"].lattice)
+    assert same.names == u["tc"].names
+    np.testing.assert_allclose(same.Y.toarray(), u["tc"].Y.toarray(), atol=1e-14)
+    # fine panel forces summed into the coarse strips: sum_i cl_i A_i = total vertical force (flat wing,
+    # every strip's lift direction is +z), for an arbitrary load vector
+    f = np.random.default_rng(3).standard_normal(6 * u["lf"].n_panels)
+    areas = np.array([u["lc"].lattice.area[st.panels].sum() for st in u["lc"].lattice.strips])
+    np.testing.assert_allclose(areas @ (u["tf"].Y @ f)[0::2], f.reshape(-1, 6)[:, 2].sum(), rtol=1e-12)
+
+
+def test_square_aic_of_planar_wing_is_exact(swept_pair):
+    """Steady panel forces of a flat wing are normal forces at the vortex midpoints: Q = G Q_n (round-off)."""
+    from symaero.analysis.steady_correction import square_aic
+
+    _, _, res = square_aic(swept_pair["Q"], swept_pair["lc"].lattice)
+    assert res < 1e-12
+    with pytest.raises(ValueError, match="6NP x NP"):
+        square_aic(swept_pair["Q"][:-1], swept_pair["lc"].lattice)
+
+
+def test_corrected_coarse_wing_meets_fine_targets_and_k0_limit(swept_pair):
+    """Both routes meet the external targets and the corrected state space (B~, D~1, D~2) has the
+    corrected steady solution as its k -> 0 limit and equals the original model driven by F_c d."""
+    import scipy.sparse.linalg as spla
+
+    u = swept_pair
+    lc, Dc, Pc = u["lc"], u["Dc"], u["Pc"]
+    SQ = np.asarray(u["tc"].Y @ u["Q"])
+    before = np.abs(SQ @ Dc - Pc).max() / np.abs(Pc).max()
+    assert before > 0.05  # measured 0.088: the coarse strips' loads differ from the fine ones
+    Sy = u["tc"].Y
+    Abar, _, _, C, _, _ = lc.downwash_state_space(u["tc"])
+    lu = spla.splu(sp.csc_matrix(Abar))
+    Phi = _modes(lc)
+    for name, F in _routes(u).items():
+        # tolerance: the correction is an exact solve of a small (n_t n_c)^2 system; round-off ~1e-14 measured
+        np.testing.assert_allclose(SQ @ F @ Dc, Pc, atol=1e-10 * np.abs(Pc).max(), err_msg=name)
+        Bt, D1t, D2t = corrected_input_matrices(F, lc.T_P, lc.solve_A, lc.B, Sy @ lc.S1, Sy @ lc.S2, lc.P, lc.dt,
+                                                sign="physical")
+        Qc = -C @ lu.solve(Bt) + D1t
+        np.testing.assert_allclose(Qc @ Dc, Pc, atol=1e-9 * np.abs(Pc).max(), err_msg=name)
+        # k -> 0: frequency response of the corrected model (pitch: d = D1 Phi) = the corrected steady solution
+        dp = np.asarray(lc.D1 @ Phi[:, 1])
+        H0 = lc.frequency_response(np.array([0.0]), F @ dp[:, None], u["tc"])[0, :, 0]
+        np.testing.assert_allclose(H0, Qc @ dp, atol=1e-9 * np.abs(Qc @ dp).max(), err_msg=name)
+        # at k = 0.6 the corrected state space C (sI - Abar)^-1 B~ + D~1 + s D~2 = the original with d -> F_c d
+        w = 0.6 * 2 * lc.V / lc.model.reference.c
+        d = np.asarray(lc.D1 @ Phi + 1j * w * (lc.D2 @ Phi))
+        M = (1j * w * sp.identity(Abar.shape[0], format="csc") - sp.csc_matrix(Abar))
+        Hss = C @ spla.splu(M.astype(complex)).solve((Bt @ d).astype(complex)) + D1t @ d + 1j * w * (D2t @ d)
+        Hfr = lc.frequency_response(np.array([w]), F @ d, u["tc"])[0]
+        np.testing.assert_allclose(Hss, Hfr, atol=1e-9 * np.abs(Hfr).max(), err_msg=name)
+
+
+def _heave_cl_loops(u, F=None, k=np.linspace(0.05, 2.0, 40)):
+    """CL per unit dynamic incidence H/(-ik) of heave, coarse (optionally corrected) and fine."""
+    out = []
+    for lin, outp, Fm in ((u["lc"], u["cl"], F), (u["lf"], u["clf"], None)):
+        Phi = _modes(lin)[:, :1]
+        a, b = np.asarray(lin.D1 @ Phi), np.asarray(lin.D2 @ Phi)
+        om = k * 2 * lin.V / lin.model.reference.c
+        dd = (lambda w: Fm @ (a + 1j * w * b)) if Fm is not None else (lambda w: a + 1j * w * b)
+        out.append(lin.frequency_response(om, dd, outp)[:, 0, 0] / (-1j * k))
+    return out
+
+
+def test_loop_is_scaled_and_slightly_rotated(swept_pair):
+    """The seed's Fig. 2.31 statement, quantified: H_c ~ s H_u with |s| = the steady gain ratio and a
+    small rotation arg s; the corrected loop lies closer to the fine model's.
+
+    Measured on this case (both routes agree to 1e-15 here): |s| = 0.9855 against the steady gain
+    ratio 0.9833, arg s = 0.106 deg, fit residual 1.2e-3; distance to the fine loop 0.151 -> 0.136;
+    'CFD-like' targets (all strip loads x 0.9): |s| = 0.8870 against 0.9 x 0.9833 = 0.8850.
+    Tolerances: about 5x the measured |s| - ratio gap (0.002) and rotation (0.1 deg)."""
+    from symaero.analysis.steady_correction import loop_transform
+
+    u = swept_pair
+    Hu, Hf = _heave_cl_loops(u)
+    ratio0 = (u["cl"].Y @ u["Q"] @ u["Dc"][:, 0])[0]
+    for name, F in _routes(u).items():
+        Hc, _ = _heave_cl_loops(u, F)
+        lt = loop_transform(Hu, Hc, offset=False)
+        r0 = (u["cl"].Y @ u["Q"] @ F @ u["Dc"][:, 0])[0] / ratio0   # steady gain ratio (corrected/uncorrected)
+        assert abs(abs(lt.scale) - r0) < 0.01, (name, lt.scale, r0)
+        assert abs(lt.rotation_deg) < 0.5 and lt.residual < 0.01, (name, lt.rotation_deg, lt.residual)
+        eu = np.abs(Hu - Hf).max() / np.abs(Hf).max()
+        ec = np.abs(Hc - Hf).max() / np.abs(Hf).max()
+        assert ec < eu, (name, eu, ec)
+    # 'CFD-like' external data: every strip lift gradient 10 % lower (moments scaled alike)
+    for name, F in _routes(u, 0.9 * u["Pc"]).items():
+        Hc, _ = _heave_cl_loops(u, F)
+        lt = loop_transform(Hu, Hc, offset=False)
+        assert abs(abs(lt.scale) - 0.9 * r0) < 0.02 and abs(lt.rotation_deg) < 1.0, (name, lt.scale)
+
+
+def test_initial_downwash_meets_intercepts(swept_pair):
+    from symaero.analysis.steady_correction import initial_downwash
+
+    u = swept_pair
+    F = _routes(u)["downwash"]
+    SQc = np.asarray(u["tc"].Y @ u["Q"]) @ F
+    p0 = np.tile([0.2, -0.05], SQc.shape[0] // 2)
+    d0 = initial_downwash(SQc, p0)
+    np.testing.assert_allclose(SQc @ d0, p0, atol=1e-10)  # consistent small system: round-off
+    # minimum-norm: d0 lies in the row space of SQc (no component that changes nothing)
+    proj = SQc.T @ np.linalg.lstsq(SQc.T, d0, rcond=None)[0]
+    np.testing.assert_allclose(proj, d0, atol=1e-10 * np.abs(d0).max())
+
+
+def test_loop_transform_recovers_known_scale_and_offset():
+    from symaero.analysis.steady_correction import loop_transform
+
+    k = np.linspace(0, 2, 30)
+    H0 = 4.0 / (1 + 0.8j * k) + 1j * k
+    s, o = 0.9 * np.exp(1j * np.deg2rad(2.0)), 0.1 - 0.05j
+    lt = loop_transform(H0, s * H0 + o)
+    assert abs(lt.scale - s) < 1e-12 and abs(lt.offset - o) < 1e-12 and lt.residual < 1e-12
+    assert abs(lt.rotation_deg - 2.0) < 1e-10

@@ -30,6 +30,13 @@ B~ d``, ``f_A/q = Cbar Gamma_W + D~1 d + D~2 dot(d)`` with ``B~ = -(1/dt) T_P A^
 ``D~1 = -S1 P A^-1 F_c + (1/dt) S2 A^-1 B T_P A^-1 F_c``, ``D~2 = -S2 A^-1 F_c``, i.e.
 ``(Bbar1 F_c, Dbar1 F_c, Dbar2 F_c)``: the steady AIC becomes ``Q F_c`` and the unsteady
 term ``D~2`` changes too (the seed's "rotated loop").
+
+Helpers for applying the correction to a real lattice (§2.3.2): :func:`strip_target_outputs`
+(strip loads of another discretisation on this model's strips, the "external data" rows),
+:func:`planar_force_map` / :func:`square_aic` (the seed's square NP x NP AIC of normal panel
+forces, for which ``F_c = Q^-1 (Q + DQ)`` is exact), :func:`initial_downwash` (the seed's
+intercept problem for ``d0``) and :func:`loop_transform` (how a frequency-response loop
+moves: complex scale, rotation and offset).
 """
 
 from __future__ import annotations
@@ -39,6 +46,9 @@ from typing import Callable
 
 import numpy as np
 import scipy.sparse as sp
+
+from ..aero.steady import strip_geometry
+from ..geometry.lattice import Lattice
 
 
 def _dense(M) -> np.ndarray:
@@ -162,3 +172,147 @@ def corrected_input_matrices(F_c, T_P, solve_A: Callable[[np.ndarray], np.ndarra
     D1 = g * _dense(S1 @ (P @ X)) - (g / dt) * _dense(S2 @ solve_A(_dense(B @ TX)))
     D2 = g * _dense(S2 @ X)
     return Bt, D1, D2
+
+
+# ----------------------------------------------------------------------------------------------
+# helpers for a lattice (§2.3.2)
+# ----------------------------------------------------------------------------------------------
+def strip_target_outputs(source: Lattice, strips_of: Lattice):
+    """Rows that sum the panel loads of ``source`` into the strips of ``strips_of``.
+
+    The "external data" summation matrix ``S^c`` of §2.3.1 for a finer (or differently
+    discretised) lattice of the same planform: for every strip of ``strips_of`` the
+    ``source`` panels whose centres lie in the strip's span range ``[y_min, y_max]`` (of the
+    same surface) are summed into ``cl`` (force along ``e_x x e_span`` over ``q`` area) and
+    ``cm`` (moment about the strip's quarter-chord point along ``e_span``, over ``q`` area
+    chord), with the strip geometry of ``strips_of`` (:func:`symaero.aero.steady.strip_geometry`).
+    Names and definitions equal those of ``total_outputs(..., strips=True)``, so with
+    ``source is strips_of`` the rows are that function's strip rows. Exact (no
+    interpolation) when the source strips nest in the target strips.
+
+    Returns
+    -------
+    OutputSet
+        ``Y`` (2 n_strips x 6 NP_source), names ``cl_<surface>_<i>``, ``cm_<surface>_<i>``.
+    """
+    from ..aero.linear_uvlm import OutputSet
+
+    rows, cols, vals, names = [], [], [], []
+    count: dict[str, int] = {}
+    ysrc = source.centre[:, 1]
+    for st, (qc, chord, area, e) in zip(strips_of.strips, strip_geometry(strips_of)):
+        i = count.get(st.component, 0)
+        count[st.component] = i + 1
+        y = strips_of.corners[st.panels][:, :, 1]
+        comp = source.names.index(st.component) if st.component in source.names else -1
+        k = np.flatnonzero((source.component == comp) & ~source.is_body & (ysrc > y.min()) & (ysrc < y.max()))
+        if k.size == 0:
+            raise ValueError(f"no panel of the source lattice lies in strip {i} of surface '{st.component}'")
+        el = np.cross([1.0, 0.0, 0.0], e)
+        el /= np.linalg.norm(el)
+        exr = np.cross(e[None, :], source.centre[k] - qc)
+        r = len(names)
+        for c in range(3):
+            rows += [np.full(k.size, r), np.full(k.size, r + 1), np.full(k.size, r + 1)]
+            cols += [6 * k + c, 6 * k + c, 6 * k + 3 + c]
+            vals += [np.full(k.size, el[c] / area), exr[:, c] / (area * chord), np.full(k.size, e[c] / (area * chord))]
+        names += [f"cl_{st.component}_{i}", f"cm_{st.component}_{i}"]
+    Y = sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+                      shape=(len(names), 6 * source.n_panels))
+    Y.sum_duplicates()
+    return OutputSet(Y, names)
+
+
+def planar_force_map(lattice: Lattice) -> sp.csr_matrix:
+    """``G`` (6NP x NP): a normal force ``f_k = n_k`` acting at the lifting-vortex midpoint.
+
+    Panel ``k``'s column is ``{n_k; n_k x dc25_k}`` (force at the centre plus the moment of
+    moving it from the vortex midpoint, the form of the ``S1`` rows of B.2). On a planar
+    lifting surface the steady Kutta-Joukowski force ``rho Gamma_eff V x r0`` is normal to the
+    panel, so the steady AIC (2.2.52) factors as ``Q = G Q_n`` with the square ``Q_n``
+    (normal force per panel over ``q``) of the seed's §2.3.1 (see :func:`square_aic`).
+    """
+    npn = lattice.n_panels
+    n = lattice.normal
+    m = np.cross(n, lattice.dc25)
+    k = np.arange(npn)
+    c = np.arange(6)[None, :]
+    data = np.hstack([n, m])
+    return sp.csr_matrix((data.ravel(), ((6 * k[:, None] + c).ravel(), np.repeat(k, 6))), shape=(6 * npn, npn))
+
+
+def square_aic(Q, lattice: Lattice) -> tuple[np.ndarray, sp.csr_matrix, float]:
+    """The seed's square AIC ``Q_n`` (NP x NP) from symaero's ``Q`` (6NP x NP, 2.2.52).
+
+    ``Q_n = (n . f)`` rows of ``Q`` and ``G`` of :func:`planar_force_map`, with the relative
+    residual ``||G Q_n - Q|| / ||Q||`` (round-off on planar lifting surfaces, where then
+    ``S^c Q = (S^c G) Q_n`` and the seed's ``F_c = Q_n^-1 (Q_n + DQ)`` is exact; large on
+    cambered or dihedral surfaces, where :func:`downwash_space_correction` is the exact route).
+    """
+    Q = _dense(Q)
+    npn = lattice.n_panels
+    if Q.shape != (6 * npn, npn):
+        raise ValueError(f"Q must be 6NP x NP = {6 * npn} x {npn}, got {Q.shape}")
+    Qn = np.einsum("kc,kcj->kj", lattice.normal, Q.reshape(npn, 6, npn)[:, :3, :])
+    G = planar_force_map(lattice)
+    res = np.linalg.norm(G @ Qn - Q) / max(np.linalg.norm(Q), np.finfo(float).tiny)
+    return Qn, G, float(res)
+
+
+def initial_downwash(SQc, p0, d_prior=None) -> np.ndarray:
+    """The intercept problem of §2.3.2: ``d0`` closest to ``d_prior`` with ``S^c Q_c d0 = p0``.
+
+    After the AIC correction the seed solves "an initial downwash problem ... to correct the
+    downwash due to twist and camber ``d0`` according to the target intercept value at
+    ``alpha = 0``". Posed here as the minimum-norm change ``d0 - d_prior`` (least squares if
+    the targets are not reachable). ``SQc`` = ``S^c Q F_c`` (n_t x NP), ``p0`` (n_t,).
+    """
+    SQc = _dense(SQc)
+    d_prior = np.zeros(SQc.shape[1]) if d_prior is None else np.asarray(d_prior, dtype=float)
+    r = np.asarray(p0, dtype=float) - SQc @ d_prior
+    return d_prior + np.linalg.lstsq(SQc, r, rcond=None)[0]
+
+
+@dataclass
+class LoopTransform:
+    """``H1(k) ~ s H0(k) + o`` over a band: how a frequency-response loop moved.
+
+    Attributes
+    ----------
+    scale : complex
+        Best-fit ``s`` (least squares over the band). ``|s|`` is the scaling of the loop,
+        ``arg s`` its rotation in the complex plane.
+    offset : complex
+        Best-fit ``o``.
+    residual : float
+        ``||H1 - s H0 - o|| / ||H1||`` (0 when the loop moved rigidly).
+    ratio : ndarray of complex
+        ``H1 / H0`` per frequency (its phase is the local rotation).
+    """
+
+    scale: complex
+    offset: complex
+    residual: float
+    ratio: np.ndarray
+
+    @property
+    def rotation_deg(self) -> float:
+        return float(np.degrees(np.angle(self.scale)))
+
+
+def loop_transform(H0, H1, offset: bool = True) -> LoopTransform:
+    """Fit ``H1 = s H0 + o`` (complex ``s``, ``o``; ``o = 0`` with ``offset=False``).
+
+    Quantifies the seed's statement that the correction shifts, scales and slightly rotates
+    the load loop (§2.3.2, Fig. 2.31): for a steady correction alone ``s`` is real (the ratio
+    of the steady gains); the rotation ``arg s`` comes from the unsteady term ``D~2``.
+    """
+    H0 = np.asarray(H0, dtype=complex).ravel()
+    H1 = np.asarray(H1, dtype=complex).ravel()
+    M = np.column_stack([H0, np.ones_like(H0)]) if offset else H0[:, None]
+    x = np.linalg.lstsq(M, H1, rcond=None)[0]
+    s, o = complex(x[0]), complex(x[1]) if offset else 0j
+    res = np.linalg.norm(H1 - M @ x) / max(np.linalg.norm(H1), np.finfo(float).tiny)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = H1 / H0
+    return LoopTransform(s, o, float(res), ratio)
