@@ -6,9 +6,10 @@
   modal rates and coordinates ``etadot_i, eta_i`` and the UVLM lag states ``x_A`` (the
   unsteady part of the wake circulation, incremental form 2.2.55);
 * ``u``: control deflections (rad) and engine thrusts (N);
-* ``w``: vertical gust velocity (m/s, geometry z up) at the collocation points of the lifting
-  surfaces and its time derivative;
-* ``p``: none yet (the flight point's constants are in the graph as constant matrices);
+* ``w``: disturbance velocity normal to each lifting panel at its collocation point (m/s, along
+  the panel normal: upward on a wing) and its time derivative; :meth:`IntegralModel.field_function`
+  evaluates them from an atmospheric field (1-cos gust, wake vortex pair) at the panels' earth
+  positions, with the field's parameters as the graph input ``p``;
 * ``y``: aerodynamic totals, load factor, monitor-station loads by force summation (3.4.3).
 
 Loads, model integration options of 4.2 (EQUATIONS.md 4.2): nodal loads
@@ -299,10 +300,13 @@ class IntegralModel:
         rows6 = (6 * ks[:, None] + np.arange(6)[None, :]).ravel()
         Gs = self.G[rows6]  # (6NPs, 6NG)
         modes = {f"eta_{i + 1}": np.asarray(Gs @ self.Phi_E[:, i]).ravel() for i in range(self.nQ)}
+        # gust input j: the disturbance velocity normal to lifting panel j (its collocation
+        # point, along the panel normal, geometry axes), so vertical and lateral fields both act
         gusts = {}
+        nrm = lat.normal[ks]
         for j in range(ks.size):
             g = np.zeros(3 * ks.size)
-            g[3 * j + 2] = 1.0
+            g[3 * j:3 * j + 3] = nrm[j]
             gusts[f"w_{j}"] = g
         inputs = uv.inputs(modes=modes or {"none": np.zeros(6 * ks.size)}, gusts=gusts)
         Y = OutputSet(sp.csr_matrix(Gs.T), [f"P_g_{i}" for i in range(Gs.shape[1])])
@@ -578,12 +582,51 @@ class IntegralModel:
         return np.zeros(self.disturbance.size)
 
     def uniform_gust(self, w: float, wdot: float = 0.0) -> np.ndarray:
-        ns = self.n_surface
-        return np.concatenate([np.full(ns, w), np.full(ns, wdot)])
+        """Disturbance input of a uniform vertical (upward) gust ``w`` and its rate: the normal
+        components ``w n_z`` at the lifting panels."""
+        nz = self.surface_normals()[:, 2]
+        return np.concatenate([w * nz, wdot * nz])
 
     def surface_points(self) -> np.ndarray:
         """Collocation points of the lifting-surface panels (where the gust is evaluated)."""
         return self.lattice.collocation[~self.lattice.is_body]
+
+    def surface_normals(self) -> np.ndarray:
+        """Unit normals of the lifting-surface panels, geometry axes (the gust input directions)."""
+        return self.lattice.normal[~self.lattice.is_body]
+
+    def field_disturbance(self, field, x, t):
+        """Disturbance input ``w = {w_n; w_n_dot}`` of an atmospheric field for the state ``x``.
+
+        ``field`` is a :class:`symaero.flight.disturbance_fields.DisturbanceField` (earth axes,
+        frozen or ageing); it is evaluated at the collocation points of the lifting panels carried
+        by the rigid-body position and attitude of ``x`` (elastic displacements left out) and
+        projected on the panel normals; its rate follows the moving points exactly
+        (:func:`~symaero.flight.disturbance_fields.panel_normalwash`).
+        """
+        from ..flight.disturbance_fields import body_points, panel_normalwash
+
+        s = self.state.split(x)
+        pts = body_points(self.surface_points(), self.cg)
+        nb = self.surface_normals() @ BODY_TO_GEOMETRY  # geometry -> body (the matrix is its own inverse)
+        wn, wnd = panel_normalwash(field, s["r_G"], s["Theta"], s["V_B"], s["omega_B"], pts, nb, t)
+        return ca.vertcat(wn, wnd)
+
+    def field_function(self, field, parameters: ca.MX | None = None,
+                       name: str = "integral_model_in_field") -> ca.Function:
+        """``f(x, u, t, p) -> (xdot, y)``: the model flying through ``field``.
+
+        ``parameters`` is one MX symbol vector whose elements are used inside ``field``
+        (encounter geometry, vortex strength, ...): it becomes the input ``p``, so derivatives
+        with respect to them (sensitivities, worst-case searches) are exact.
+        """
+        x = ca.MX.sym("x", self.state.size)
+        u = ca.MX.sym("u", self.inputs.size)
+        t = ca.MX.sym("t")
+        p = parameters if parameters is not None else ca.MX.sym("p", 0)
+        w = self.field_disturbance(field, x, t)
+        xdot, y = self.function(x, u, w)
+        return ca.Function(name, [x, u, t, p], [xdot, y], ["x", "u", "t", "p"], ["xdot", "y"])
 
 
 class EquilibriumView:
