@@ -189,3 +189,113 @@ def test_tracking_through_near_degenerate_pairs(goland):
     assert {c["mode"] for c in res.crossings if c["kind"] == "flutter"} == {"eta_3", "eta_4"}
     assert np.all(np.abs(res.frequency_hz) > 5.0)        # no branch fell onto a real (wake) root
     assert res.flutter_speed == pytest.approx(sym.flutter_speed, rel=0.01)
+
+
+# -- free-free (free-flying) analysis: rigid-body roots --------------------------------------------
+WING_TAIL = ROOT / "models" / "wing_tail.toml"
+
+
+@pytest.fixture(scope="module")
+def wing_tail():
+    """Wing + horizontal tail on a free fuselage beam: plunge, pitch and two symmetric elastic modes."""
+    model = load_model(WING_TAIL)
+    return model, modal_basis(model, 2, boundary="free", symmetry="symmetric", rigid=True,
+                              rigid_dofs=["plunge", "pitch"])
+
+
+def test_free_free_plunge_is_an_exact_zero_root(wing_tail):
+    # a rigid translation changes no incidence: plunge carries no stiffness and no aerodynamic
+    # force, so x = e_plunge is an eigenvector of lambda = 0 (A x = 0 exactly), and the static
+    # (k -> 0) aeroelastic stiffness has a zero plunge column
+    model, b = wing_tail
+    assert b.names[:2] == ["rigid_z", "rigid_pitch"] and b.n_rigid == 2
+    ae = AeroelasticModel(model, speed=102.1, basis=b)
+    d = ae.descriptor()
+    e = np.zeros(d.n)
+    e[0] = 1.0
+    assert np.abs(d.A @ e).max() == 0.0
+    K = ae.static_stiffness()
+    assert np.abs(K[:, 0]).max() <= 1e-12 * np.abs(K).max()
+    assert list(ae.zero_force_coordinates()) == [0]
+    # pitch acts like a plunge rate: theta = 1 with z' = -V theta (body z down, the aircraft climbs
+    # at unchanged incidence) gives no force, the second zero root (a Jordan chain with plunge)
+    Dt = ae.dynamic_matrix(0.0, rate_columns=[0])
+    np.testing.assert_allclose(Dt[:, 1], ae.V * Dt[:, 0], rtol=1e-9)
+    # static pitch stiffness: nose-up pitch lifts (body Z < 0) and the tail pitches nose down
+    assert K[0, 1] > 0.0 and K[1, 1] > 0.0
+    from symaero.aeroelastic.flutter import rigid_roots
+
+    roots, zero = rigid_roots(ae)
+    assert zero == {"count": 2, "force_free": ["plunge"]}
+    assert [r.name for r in roots] == ["short_period"]
+
+
+def test_short_period_matches_derivative_estimate(wing_tail):
+    # rigid plunge + pitch only: the UVLM short-period root against the classical two-DoF
+    # approximation from steady-VLM derivatives Z_alpha, M_alpha, Z_q, M_q about the CG, with the
+    # tail downwash-lag alpha-dot terms (symaero.aeroelastic.rigid). Tolerance: the finite-wake
+    # UVLM and the horseshoe VLM differ in their steady derivatives by dK (measured, 1.5 %), and
+    # the approximation leaves out the wing's own unsteady lift, O(k) relative at the short
+    # period's reduced frequency k = omega c/(2V): |error| <= dK + k (measured 2.4 % against 4.7 %
+    # at sea level, k = 0.032; 0.75 % against 2.4 % at rho/16, k = 0.009).
+    from symaero.aeroelastic.flutter import rigid_roots
+    from symaero.aeroelastic.rigid import short_period_estimate
+
+    model, b = wing_tail
+    br = b.select(["rigid_z", "rigid_pitch"])
+    V, c = 102.1, model.reference.c
+    errs, errs_qs = [], []
+    for rho in (1.225, 1.225 / 16):
+        ae = AeroelasticModel(model, speed=V, density=rho, basis=br)
+        (root,), _ = rigid_roots(ae)
+        lam, _ = ae.eigenvalue_near(root.eigenvalue)
+        assert abs(root.eigenvalue - lam) < 0.01 * abs(lam)          # quasi-steady start, O(k^2)
+        est = short_period_estimate(model, br.cg, br.M[0, 0], br.M[1, 1], V, rho, tail="htp")
+        K = ae.static_stiffness()
+        dK = max(abs(K[0, 1] + est.Z_alpha) / abs(est.Z_alpha), abs(K[1, 1] + est.M_alpha) / abs(est.M_alpha))
+        assert dK < 0.03
+        err = abs(est.eigenvalue - lam) / abs(lam)
+        assert err <= dK + est.reduced_frequency(c)
+        errs.append(err)
+        errs_qs.append(abs(est.eigenvalue_quasi_steady - lam) / abs(lam))
+    # the O(k) part shrinks with k ~ sqrt(rho) (k falls 3.6x: error 3.2x)
+    assert errs[1] < 0.5 * errs[0]
+    # without alpha-dot (downwash lag) the damping is 18 % low: the UVLM's wake carries the lag
+    assert errs_qs[0] > 3 * errs[0] and errs_qs[1] > 3 * errs[1]
+
+
+def test_free_flutter_sweep_tracks_rigid_branches(wing_tail):
+    # the short-period branch is tracked with the elastic ones; at fixed density the rigid-body
+    # aerodynamics scale with V (M_alpha ~ V^2, M_q, Z_alpha/(m V) ~ V), so f_sp/V is constant up
+    # to the elastic coupling, which grows with q (measured 0.4 % over 80-160 m/s; 2 % allowed)
+    model, b = wing_tail
+    res = flutter_sweep(model, np.array([80.0, 120.0, 160.0]), b)
+    assert res.names == ["short_period", "eta_1", "eta_2"]
+    assert res.kinds == ["rigid", "elastic", "elastic"]
+    assert res.zero_roots["count"] == 2 and res.zero_roots["force_free"] == ["plunge"]
+    f = res.frequency_hz[0]
+    assert np.all(f > 0) and np.ptp(f / res.speeds) < 0.02 * np.mean(f / res.speeds)
+    assert np.all(res.damping[0] > 0.3)            # heavily damped short period, no instability
+    assert res.flutter_speed is None
+    out = json.loads(json.dumps(to_jsonable(res.to_dict())))
+    assert out["modes"][0]["kind"] == "rigid" and out["modes"][0]["structural_frequency_hz"] == 0.0
+    assert out["rigid_zero_roots"]["count"] == 2
+    assert "short_period" in res.table()
+
+
+def test_cli_flutter_free(tmp_path, capsys):
+    from symaero.cli import main
+
+    rc = main(["flutter", str(WING_TAIL), "--free", "--symmetry", "symmetric", "--modes", "1", "--speeds", "90:110:2",
+               "--json"])
+    assert rc == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["boundary"] == "free"
+    assert [m["name"] for m in out["modes"]] == ["short_period", "eta_1"]
+    assert [m["kind"] for m in out["modes"]] == ["rigid", "elastic"]
+    assert out["rigid_zero_roots"]["force_free"] == ["plunge"]
+    for argv, msg in ((["--free", "--boundary", "clamped"], "contradict"), (["--rigid-dofs", "plunge"], "needs --rigid"),
+                      (["--free", "--rigid-dofs", "plunge,bank"], "unknown rigid-body DoF")):
+        rc = main(["flutter", str(WING_TAIL), "--speeds", "90:110:2", *argv])
+        assert rc == 2
+        assert msg in capsys.readouterr().err

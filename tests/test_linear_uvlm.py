@@ -235,3 +235,37 @@ def test_bodies_rejected_clearly():
     lin = LinearUVLM(load_model("ellipsoid_ar4"), bodies=True)
     with pytest.raises(ModelError, match="bodies are not supported"):
         lin.statespace(lin.inputs({"h": mo.heave_mode(lin.lattice, 1.0)}))
+
+
+def test_one_state_space_class_for_uvlm_reduction_and_aeroelastic_tools(lin):
+    # one container (symaero.analysis.systems.SparseStateSpace) for the wake state space and the
+    # reduction tools: its own direct-solve frequency response (sparse LU in the wake ordering)
+    # equals the reduction tools' Schur/shifted-LU route and python-control's dense one to
+    # round-off; names survive the conversions; positional (A, B, C, D) still builds one
+    import scipy.sparse as sp
+
+    from symaero.aero import linear_uvlm
+    from symaero.analysis import freqresp, systems
+
+    assert linear_uvlm.SparseStateSpace is systems.SparseStateSpace
+    ss = lin.statespace(lin.inputs({"h": mo.heave_mode(lin.lattice, 1.0)}), lin.total_outputs(per_surface=False))
+    assert isinstance(ss, systems.SparseStateSpace) and ss.is_sparse and ss.ordering is not None
+    assert systems.as_system(ss) is ss
+    assert ss.states[0].startswith("gamma_w_") and ss.inputs[:2] == ["h", "h_dot"] and ss.name == "uvlm"
+    omega = np.array([0.0, 0.3, 3.0])
+    G = ss.frequency_response(omega)
+    np.testing.assert_allclose(freqresp.frequency_response(ss, omega), G, rtol=1e-9, atol=1e-12 * np.abs(G).max())
+    np.testing.assert_allclose(ss.steady_gain(), G[0].real, rtol=1e-9, atol=1e-12 * np.abs(G).max())
+    np.testing.assert_allclose(ss.dc_gain(), ss.steady_gain(), rtol=0, atol=0)
+    cs = ss.to_statespace()
+    assert list(cs.state_labels) == ss.states and list(cs.output_labels) == ss.outputs and cs.name == "uvlm"
+    back = systems.as_system(cs)
+    assert back.states == ss.states and back.inputs == ss.inputs and not back.is_sparse
+    # positional construction (integral/model.py's LTI(A, B, C, D)) and validation
+    s4 = systems.SparseStateSpace(sp.csr_matrix(ss.A), ss.B, ss.C, ss.D)
+    assert s4.inputs[0] == "u[0]" and s4.states[-1] == f"x[{ss.nstates - 1}]" and s4.ordering is None
+    np.testing.assert_allclose(s4.frequency_response(omega), G, rtol=1e-9, atol=1e-12 * np.abs(G).max())
+    with pytest.raises(ValueError, match="state names"):
+        ss.replace(states=["a"])
+    with pytest.raises(ValueError, match="permutation"):
+        ss.replace(ordering=np.zeros(ss.nstates, int))

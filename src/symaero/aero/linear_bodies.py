@@ -42,10 +42,11 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
+from ..analysis.systems import SparseStateSpace
 from ..errors import ModelError
 from ..geometry.lattice import Lattice
 from ..model.definition import Model
-from .linear_uvlm import InputSet, LinearUVLM, OutputSet, RFAModel, SparseStateSpace
+from .linear_uvlm import InputSet, LinearUVLM, OutputSet, RFAModel
 
 
 class LinearUVLMBodies(LinearUVLM):
@@ -154,8 +155,7 @@ class LinearUVLMBodies(LinearUVLM):
         D[:, :m] += a
         D[:, m:2 * m] += b
         D[:, 3 * m:3 * m + ng] += g
-        ss.D = D
-        return ss
+        return ss.replace(D=D)
 
     def rfa(self, inputs: InputSet, outputs: OutputSet | None = None, method: str = "euler") -> RFAModel:
         """Incremental form (2.2.55) with the body terms ``Dbar3 D_tau`` added to ``A0, A1, A0G``."""

@@ -58,6 +58,7 @@ import scipy.linalg as sla
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+from ..analysis.systems import SparseStateSpace  # noqa: F401  (the state-space container; re-exported)
 from ..errors import ModelError, SolverError
 from ..geometry.lattice import Lattice, build_lattice
 from ..geometry.wake import prescribed_wake
@@ -90,74 +91,6 @@ def z_of_s(s: complex, dt: float, method: str) -> complex:
     if method == "exact":
         return np.exp(s * dt)
     raise ValueError(f"unknown conversion '{method}' (choose from {', '.join(CONVERSIONS)})")
-
-
-# ----------------------------------------------------------------------------------------------
-# state-space container
-# ----------------------------------------------------------------------------------------------
-@dataclass
-class SparseStateSpace:
-    """``dot(x) = A x + B u``, ``y = C x + D u`` with a sparse (or dense) ``A``.
-
-    ``to_statespace()`` gives the equivalent ``control.StateSpace`` (dense) with the same
-    signal names; :meth:`frequency_response` uses a sparse LU of ``(s I - A)`` per frequency.
-    """
-
-    A: sp.spmatrix | np.ndarray
-    B: np.ndarray
-    C: np.ndarray
-    D: np.ndarray
-    states: list[str]
-    inputs: list[str]
-    outputs: list[str]
-    name: str = "uvlm"
-    ordering: np.ndarray | None = None   # state order for the sparse LU (coupling states last)
-
-    @property
-    def nstates(self) -> int:
-        return self.B.shape[0]
-
-    def to_statespace(self):
-        import control
-
-        A = self.A.toarray() if sp.issparse(self.A) else np.asarray(self.A)
-        return control.ss(A, self.B, self.C, self.D, name=self.name, states=list(self.states),
-                          inputs=list(self.inputs), outputs=list(self.outputs))
-
-    def frequency_response(self, omega: np.ndarray) -> np.ndarray:
-        """``C (i w I - A)^-1 B + D`` at each ``omega``: (n_omega, n_out, n_in) complex."""
-        omega = np.atleast_1d(np.asarray(omega, dtype=float))
-        n = self.nstates
-        out = np.empty((omega.size, self.C.shape[0], self.B.shape[1]), dtype=complex)
-        I = sp.identity(n, format="csc", dtype=complex)
-        As = sp.csc_matrix(self.A) if sp.issparse(self.A) else None
-        p = self.ordering
-        if As is not None and p is not None:
-            As = sp.csc_matrix(As[p][:, p])
-        Bp = self.B if p is None else self.B[p]
-        for i, w in enumerate(omega):
-            if As is not None:
-                if p is None:
-                    x = spla.splu((1j * w) * I - As).solve(self.B.astype(complex))
-                else:
-                    # ordering keeps the LU of the bidiagonal wake chains free of fill: the dense
-                    # coupling rows/columns (first wake row) come last
-                    lu = spla.splu((1j * w) * I - As, permc_spec="NATURAL", diag_pivot_thresh=0.0,
-                                   options={"SymmetricMode": True})
-                    x = np.empty((n, Bp.shape[1]), complex)
-                    x[p] = lu.solve(Bp.astype(complex))
-            else:
-                x = np.linalg.solve(1j * w * np.eye(n) - self.A, self.B)
-            out[i] = self.C @ x + self.D
-        return out
-
-    def steady_gain(self) -> np.ndarray:
-        """``D - C A^-1 B`` (the ``t -> inf`` response to constant inputs)."""
-        if sp.issparse(self.A):
-            x = spla.splu(sp.csc_matrix(self.A)).solve(self.B)
-        else:
-            x = np.linalg.solve(self.A, self.B)
-        return self.D - self.C @ x
 
 
 @dataclass(frozen=True)
@@ -457,7 +390,8 @@ class LinearUVLM:
         if sp.issparse(Abar):
             w = self.wake
             order = np.concatenate([np.flatnonzero(w.row > 0), np.flatnonzero(w.row == 0)])
-        return SparseStateSpace(Abar, B, C, D, self.state_names(), names, list(outputs.names), name, order)
+        return SparseStateSpace(Abar, B, C, D, inputs=names, outputs=list(outputs.names), states=self.state_names(),
+                                name=name, ordering=order)
 
     # -- frequency domain ----------------------------------------------------------------------
     @property

@@ -7,7 +7,10 @@ modal
 system
     :class:`AeroelasticModel`: the sparse descriptor system in ``[eta, eta', Gamma_W]``.
 flutter
-    Eigenvalues versus airspeed, mode tracking, flutter and divergence speeds.
+    Eigenvalues versus airspeed, mode tracking, flutter and divergence speeds; rigid-body
+    (free-free) roots of the free-flying aircraft.
+rigid
+    Short-period approximation from steady-VLM stability derivatives (check of the rigid roots).
 response
     Frequency responses of named inputs (gusts, controls, modal forces) to named outputs.
 spectrum

@@ -59,6 +59,10 @@ class ModalBasis:
         What was used (``free``/``clamped``; ``all``/``symmetric``/``antisymmetric``).
     clamped_dofs
         Indices of the removed ``g``-set DoF (empty for free structures).
+    n_rigid
+        Number of rigid-body coordinates (the first ``n_rigid`` columns).
+    cg
+        Centre of gravity of a free structure (geometry axes, m; the rigid modes' origin).
     """
 
     Phi: np.ndarray
@@ -73,6 +77,7 @@ class ModalBasis:
     symmetry: str
     clamped_dofs: np.ndarray
     n_rigid: int = 0
+    cg: np.ndarray | None = None
 
     @property
     def n(self) -> int:
@@ -82,8 +87,35 @@ class ModalBasis:
     def frequency_hz(self) -> np.ndarray:
         return self.omega / (2.0 * np.pi)
 
+    def select(self, names) -> "ModalBasis":
+        """The basis restricted to the coordinates ``names`` (kept in basis order)."""
+        idx = [i for i, n in enumerate(self.names) if n in set(names)]
+        missing = set(names) - {self.names[i] for i in idx}
+        if missing:
+            raise ValueError(f"no coordinate(s) {', '.join(sorted(missing))} in the basis ({', '.join(self.names)})")
+        ix = np.ix_(idx, idx)
+        return ModalBasis(self.Phi[:, idx], self.M[ix], self.B[ix], self.K[ix], self.omega[idx], self.zeta[idx],
+                          [self.names[i] for i in idx], [self.labels[i] for i in idx], self.boundary, self.symmetry,
+                          self.clamped_dofs, sum(1 for i in idx if i < self.n_rigid), self.cg)
+
 
 RIGID_NAMES = ("rigid_x", "rigid_y", "rigid_z", "rigid_roll", "rigid_pitch", "rigid_yaw")
+#: the motion each rigid coordinate describes (body axes at the CG): the flutter branch names
+RIGID_WORDS = ("surge", "sideslip", "plunge", "roll", "pitch", "yaw")
+
+
+def rigid_index(dofs) -> np.ndarray:
+    """Indices 0..5 of rigid-body coordinates given by word (``plunge``) or name (``rigid_z``)."""
+    out = []
+    for d in dofs:
+        key = str(d).strip()
+        if key in RIGID_WORDS:
+            out.append(RIGID_WORDS.index(key))
+        elif key in RIGID_NAMES:
+            out.append(RIGID_NAMES.index(key))
+        else:
+            raise ValueError(f"unknown rigid-body DoF '{key}' (choose from {', '.join(RIGID_WORDS)})")
+    return np.array(sorted(set(out)), int)
 
 
 def _damping(structure: StructuralModel, omega: np.ndarray) -> np.ndarray:
@@ -153,7 +185,8 @@ def is_free_body(structure: StructuralModel) -> bool:
 
 
 def modal_basis(model: Model | None = None, n_modes: int = 10, boundary: str = "auto", symmetry: str = "all",
-                rigid: bool = False, structure: StructuralModel | None = None) -> ModalBasis:
+                rigid: bool = False, structure: StructuralModel | None = None,
+                rigid_dofs=None) -> ModalBasis:
     """Modal basis for the aeroelastic model (3.2.1-3.2.3), see the module docstring.
 
     Parameters
@@ -167,7 +200,12 @@ def modal_basis(model: Model | None = None, n_modes: int = 10, boundary: str = "
     symmetry
         ``all``, ``symmetric`` or ``antisymmetric`` modes.
     rigid
-        Add the rigid-body modes of a free structure (of the chosen symmetry).
+        Add the rigid-body modes of a free structure (of the chosen symmetry), with zero
+        stiffness and damping and their rigid-body generalised mass ``M_RR`` (3.2.2).
+    rigid_dofs
+        With ``rigid``: the rigid-body coordinates kept, by word (``surge``, ``sideslip``,
+        ``plunge``, ``roll``, ``pitch``, ``yaw``) or name (``rigid_x`` ...); default all six
+        (those of the chosen symmetry). Words of the other symmetry are dropped silently.
     """
     if boundary not in BOUNDARIES:
         raise ValueError(f"unknown boundary '{boundary}' (choose from {', '.join(BOUNDARIES)})")
@@ -206,12 +244,15 @@ def modal_basis(model: Model | None = None, n_modes: int = 10, boundary: str = "
     if not rigid:
         return ModalBasis(PhiE, np.diag(mm.generalized_mass[sel]), np.diag(2 * zeta * omega * mm.generalized_mass[sel]),
                           np.diag(omega**2 * mm.generalized_mass[sel]), omega, zeta, names, labels, "free", symmetry,
-                          np.zeros(0, int))
-    ridx = np.arange(6)
+                          np.zeros(0, int), 0, np.asarray(mm.cg, float))
+    ridx = np.arange(6) if rigid_dofs is None else rigid_index(rigid_dofs)
     if symmetry != "all":
         P = mirror_operator(structure.g_positions)
         s = np.einsum("ik,ik->k", mm.Phi_gR, P @ mm.Phi_gR) / np.einsum("ik,ik->k", mm.Phi_gR, mm.Phi_gR)
-        ridx = np.flatnonzero(s > 0.5 if symmetry == "symmetric" else s < -0.5)
+        ridx = ridx[(s[ridx] > 0.5) if symmetry == "symmetric" else (s[ridx] < -0.5)]
+    if ridx.size == 0:
+        raise ValueError(f"no rigid-body DoF left of {', '.join(map(str, rigid_dofs or RIGID_WORDS))} "
+                         f"with {symmetry} symmetry")
     PhiR = mm.Phi_gR[:, ridx]
     nr = ridx.size
     n = nr + sel.size
@@ -224,5 +265,5 @@ def modal_basis(model: Model | None = None, n_modes: int = 10, boundary: str = "
     B[nr:, nr:] = np.diag(2 * zeta * omega * mm.generalized_mass[sel])
     return ModalBasis(np.hstack([PhiR, PhiE]), M, B, K, np.concatenate([np.zeros(nr), omega]),
                       np.concatenate([np.zeros(nr), zeta]), [RIGID_NAMES[i] for i in ridx] + names,
-                      [f"rigid body {RIGID_NAMES[i][6:]} (body axes, at the CG)" for i in ridx] + labels,
-                      "free", symmetry, np.zeros(0, int), nr)
+                      [f"rigid body {RIGID_WORDS[i]} (body axes, at the CG)" for i in ridx] + labels,
+                      "free", symmetry, np.zeros(0, int), nr, np.asarray(mm.cg, float))

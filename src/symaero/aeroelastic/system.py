@@ -285,11 +285,11 @@ class AeroelasticModel:
         """Explicit state space ``x' = A x + B [u, u', u'']`` named after the signals.
 
         For the Euler conversion ``E`` is block triangular and ``E^-1 A`` stays sparse
-        (returns a :class:`symaero.aero.linear_uvlm.SparseStateSpace`); for the others the
+        (returns a :class:`symaero.analysis.systems.SparseStateSpace`); for the others the
         result is dense (``control.StateSpace``; only for models of moderate size). Outputs
         are the modal coordinates and rates.
         """
-        from ..aero.linear_uvlm import SparseStateSpace
+        from ..analysis.systems import SparseStateSpace
 
         d = self.descriptor(inputs)
         Bu = np.hstack([d.B0, d.B1, d.B2])
@@ -309,8 +309,8 @@ class AeroelasticModel:
                 # E = [[I,0,0],[0,Mv,Mw],[0,0,dt I]]: invert blockwise without densifying the wake
                 raise ValueError("model too large for the explicit form; use the descriptor")
             Ad.eliminate_zeros()
-            return SparseStateSpace(Ad, lu.solve(Bu), C, np.zeros((2 * m, Bu.shape[1])), d.states, names, outs,
-                                    name="aeroelastic")
+            return SparseStateSpace(Ad, lu.solve(Bu), C, np.zeros((2 * m, Bu.shape[1])), inputs=names, outputs=outs,
+                                    states=d.states, name="aeroelastic")
         import control
 
         Ad = np.linalg.solve(d.E.toarray(), d.A.toarray())
@@ -326,6 +326,7 @@ class AeroelasticModel:
         """
         d = self.descriptor()
         n = d.n
+        sigma = complex(sigma)             # a complex factorisation also for a real shift
         try:
             lu = self.factor(d.A - sigma * d.E)
         except RuntimeError:
@@ -403,6 +404,73 @@ class AeroelasticModel:
         Aww = A[2 * m:, 2 * m:].tocsc()
         X = spla.splu(Aww).solve(Awh)
         return -(Avh - np.asarray(Avw @ X))
+
+    def dynamic_matrix(self, s: complex, rate_columns=None) -> np.ndarray:
+        """Modal dynamic matrix ``D(s) = M s^2 + B s + K - q Q(s)`` (m x m): wake states condensed.
+
+        From the descriptor rows (module docstring) with ``eta' = s eta``: the wake rows give
+        ``Gamma_W = (s E_WW - A_WW)^-1 (A_Wh + s A_Wv - s^2 E_Wv) eta`` (one sparse LU of the
+        wake chain block), and the structure rows
+        ``D(s) = s^2 E_vv - A_vh - s A_vv + (s E_vW - A_vW) Gamma_W/eta``. The eigenvalues of the
+        aeroelastic model are the roots of ``det D(s) = 0``; ``D(0)`` is :meth:`static_stiffness`.
+
+        ``rate_columns``: coordinates ``j`` whose displacement carries neither stiffness nor
+        aerodynamic force (``A_vh[:, j] = A_Wh[:, j] = 0``: rigid plunge, sideslip, roll angle
+        and surge without gravity) are replaced by their rates ``eta_j' = s eta_j``; column ``j``
+        becomes ``D[:, j]/s``, exact also at ``s = 0``. This takes the exact root ``s = 0`` of
+        each such coordinate out of ``det D``.
+        """
+        d = self.descriptor()
+        m = self.m
+        E, A = d.E.tocsr(), d.A.tocsr()
+        s = complex(s)
+        if s.imag == 0.0:
+            s = s.real                     # D(s) is real for real s
+        blk = lambda M, r, c: M[r][:, c].toarray()  # noqa: E731
+        h, v, w = slice(0, m), slice(m, 2 * m), slice(2 * m, d.n)
+        Evv, Avh, Avv = blk(E, v, v), blk(A, v, h), blk(A, v, v)
+        Awh, Awv, Ewv = blk(A, w, h), blk(A, w, v), blk(E, w, v)
+        rhs = Awh + s * Awv - s * s * Ewv
+        D = s * s * Evv - Avh - s * Avv
+        if rate_columns is not None and len(rate_columns):
+            r = np.asarray(rate_columns, int)
+            scale = max(np.abs(Avh).max(), 1e-300), max(np.abs(Awh).max(), 1e-300)
+            if np.abs(Avh[:, r]).max() > 1e-9 * scale[0] or np.abs(Awh[:, r]).max() > 1e-9 * scale[1]:
+                raise ValueError("rate_columns: these coordinates carry stiffness or aerodynamic force")
+            rhs[:, r] = Awv[:, r] - s * Ewv[:, r]
+            D[:, r] = s * Evv[:, r] - Avv[:, r]
+        Mww = sp.csc_matrix(s * E[w][:, w] - A[w][:, w])
+        G = spla.splu(Mww).solve(rhs)
+        return D + np.asarray((s * E[v][:, w] - A[v][:, w]) @ G)
+
+    def zero_force_coordinates(self, rtol: float = 1e-10) -> np.ndarray:
+        """Coordinates whose displacement carries neither stiffness nor aerodynamic force.
+
+        Columns ``j`` of the descriptor's ``A_vh`` and ``A_Wh`` that vanish to ``rtol`` of
+        their largest entry: each contributes an exact eigenvalue ``lambda = 0`` (e.g. rigid
+        plunge: a translation changes no incidence, so the linear UVLM gives no force).
+        """
+        d = self.descriptor()
+        m = self.m
+        A = d.A.tocsc()
+        Avh = A[m:2 * m, :m].toarray()
+        Awh = A[2 * m:, :m].toarray()
+        za = np.abs(Avh).max(axis=0) <= rtol * max(np.abs(Avh).max(), 1e-300)
+        zw = np.abs(Awh).max(axis=0) <= rtol * max(np.abs(Awh).max(), 1e-300)
+        return np.flatnonzero(za & zw)
+
+    def quasi_steady_matrices(self, k: float = 0.02, rate_columns=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``D(s) ~ D0 + D1 s + D2 s^2`` about ``s = 0`` (central differences at ``s = +-2 k V/c``).
+
+        The quasi-steady (low reduced frequency) second-order model: ``D0`` the static
+        aeroelastic stiffness, ``D1`` structural plus aerodynamic damping (the ``alpha``-, ``q``-
+        and, through the wake lag, ``alpha-dot``-derivatives), ``D2`` mass plus apparent mass.
+        ``D(s)`` is real for real ``s``; the truncation error of the differences is ``O(k^2)``.
+        ``rate_columns`` as in :meth:`dynamic_matrix`.
+        """
+        hs = 2.0 * k * self.V / self.model.reference.c
+        D0, Dp, Dm = (self.dynamic_matrix(x, rate_columns) for x in (0.0, hs, -hs))
+        return D0, (Dp - Dm) / (2 * hs), (Dp + Dm - 2 * D0) / (2 * hs * hs)
 
     # -- frequency domain ----------------------------------------------------------------------------
     def resolvent_matrix(self, omega: float, conversion: str = "exact") -> sp.csc_matrix:

@@ -64,5 +64,7 @@ def wake_like_system(n_columns: int = 22, n_rows: int = 100, dt: float = 0.1, n_
     C = sp.csr_matrix((w[:, :, None] * decay[None, None, :]).reshape(n_outputs, n))
     D = 0.1 * rng.standard_normal((n_outputs, n_inputs))
     names_in = ["heave", "roll", "bending"] + [f"u{m}" for m in range(3, n_inputs)]
-    sys = SparseStateSpace(A.tocsr(), B.tocsr(), C, D, names_in[:n_inputs], [f"strip_L{l}" for l in range(n_outputs)])
+    sys = SparseStateSpace(A.tocsr(), B.tocsr(), C, D, inputs=names_in[:n_inputs],
+                           outputs=[f"strip_L{l}" for l in range(n_outputs)],
+                           states=[f"gamma_w_{j}_{i}" for j in range(nc) for i in range(n_rows)], name="wake_like")
     return sys, [idx[j] for j in range(nc)]

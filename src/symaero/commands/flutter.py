@@ -20,6 +20,9 @@ def add_aeroelastic_arguments(p: argparse.ArgumentParser) -> None:
                    help="modes of this symmetry about y = 0 only (symmetric: half-model / wall at the root)")
     p.add_argument("--rigid", action="store_true",
                    help="keep the rigid-body modes of a free structure (default: restrained, rigid modes clamped)")
+    p.add_argument("--rigid-dofs", default=None, metavar="LIST",
+                   help="with --rigid: rigid-body coordinates kept, comma-separated from surge, sideslip, plunge, "
+                        "roll, pitch, yaw (those of the chosen --symmetry; default all six, for flutter all but surge)")
     p.add_argument("--density", type=float, default=None, metavar="RHO", help="air density, kg/m^3 (default [flight])")
     p.add_argument("--mach", type=float, default=None, metavar="M", help="Prandtl-Glauert Mach number (default [flight])")
     p.add_argument("--wake-length", type=float, default=None, metavar="M", help="wake length, m (default [wake])")
@@ -42,6 +45,8 @@ def check_aeroelastic_arguments(args: argparse.Namespace) -> None:
             raise ArgumentError(f"--{name.replace('_', '-')} {v}: must be positive")
     if args.rigid and args.boundary == "clamped":
         raise ArgumentError("--rigid: a clamped structure has no rigid-body modes")
+    if args.rigid_dofs is not None and not args.rigid:
+        raise ArgumentError("--rigid-dofs needs --rigid (or --free)")
 
 
 def check_bodies(model, args: argparse.Namespace) -> None:
@@ -50,11 +55,20 @@ def check_bodies(model, args: argparse.Namespace) -> None:
                             "state-space UVLM has lifting surfaces only: add --no-bodies to leave their panels out")
 
 
-def basis_from_args(model, args: argparse.Namespace):
+#: rigid-body coordinates of ``flutter --free``: surge is left out (at constant speed the linear
+#: UVLM models no change of dynamic pressure, so surge would only add two zero roots)
+FLUTTER_RIGID_DOFS = ("plunge", "pitch", "sideslip", "roll", "yaw")
+
+
+def basis_from_args(model, args: argparse.Namespace, default_rigid_dofs=None):
     from ..aeroelastic.modal import modal_basis
 
+    dofs = default_rigid_dofs
+    if getattr(args, "rigid_dofs", None) is not None:
+        dofs = [d.strip() for d in args.rigid_dofs.split(",") if d.strip()]
     try:
-        return modal_basis(model, args.modes, boundary=args.boundary, symmetry=args.symmetry, rigid=args.rigid)
+        return modal_basis(model, args.modes, boundary=args.boundary, symmetry=args.symmetry, rigid=args.rigid,
+                           rigid_dofs=dofs if args.rigid else None)
     except ValueError as exc:
         raise ArgumentError(str(exc)) from None
 
@@ -75,10 +89,16 @@ def register(sub) -> argparse.ArgumentParser:
                        description="Eigenvalues of the linear aeroelastic model (modal structure + linear UVLM with "
                                    "a prescribed wake, full wake states) versus airspeed at fixed density, tracked "
                                    "per structural mode; flutter speed and frequency from the zero crossing of the "
-                                   "damping ratio, divergence from a real root crossing zero.")
+                                   "damping ratio, divergence from a real root crossing zero. With --free the "
+                                   "rigid-body roots (short period, Dutch roll, roll subsidence) of the free-flying "
+                                   "aircraft are tracked too (free-free flutter: constant speed, no gravity, no trim).")
     add_model_argument(p)
     p.add_argument("--speeds", required=True, metavar="V1:V2:N", help="airspeed sweep, m/s (N points)")
     add_aeroelastic_arguments(p)
+    p.add_argument("--free", action="store_true",
+                   help="free-flying aircraft: same as --boundary free --rigid; the rigid-body coordinates "
+                        f"({', '.join(FLUTTER_RIGID_DOFS)} by default) have zero stiffness and their roots are "
+                        "tracked as branches short_period, dutch_roll, roll, ...")
     p.add_argument("--conversion", choices=CONVERSIONS, default="bilinear",
                    help="discrete-to-continuous conversion of the wake (B.4; default bilinear)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
@@ -90,10 +110,14 @@ def run(args: argparse.Namespace) -> int:
     from ..aeroelastic.flutter import flutter_sweep
 
     speeds = parse_speeds(args.speeds)
+    if args.free:
+        if args.boundary == "clamped":
+            raise ArgumentError("--free and --boundary clamped contradict each other")
+        args.boundary, args.rigid = "free", True
     check_aeroelastic_arguments(args)
     model = load(args)
     check_bodies(model, args)
-    basis = basis_from_args(model, args)
+    basis = basis_from_args(model, args, FLUTTER_RIGID_DOFS)
     res = flutter_sweep(model, speeds, basis, density=args.density, mach=args.mach, method=args.conversion,
                         wake_dx=args.wake_dx, wake_length=args.wake_length, drop_bodies=args.no_bodies)
     if args.plot:
@@ -101,7 +125,9 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print_json(res.to_dict())
     else:
+        rigid = (f", rigid-body coordinates {', '.join(basis.names[:basis.n_rigid])} (constant speed, no gravity)"
+                 if basis.n_rigid else "")
         print(f"{model.name}: {basis.boundary} structure, {basis.symmetry} modes, {res.n_states} states, "
-              f"rho = {res.density:g} kg/m^3")
+              f"rho = {res.density:g} kg/m^3{rigid}")
         print(res.table())
     return 0
