@@ -6,14 +6,14 @@ import argparse
 import sys
 import time
 
-from ..integral.simulate import INPUTS, plot_simulation, simulate, write_netcdf
+from ..integral.simulate import INPUTS, METHODS, plot_simulation, simulate, write_netcdf
 from .common import ArgumentError, add_model_argument, load, print_json
 from .integral_options import add_flight_point_arguments, build_and_trim
 
 
 def register(sub) -> argparse.ArgumentParser:
     p = sub.add_parser("simulate", help="time simulation of the integral model (doublets, 1-cos gust) with loads",
-                       description="Trim, then integrate the integral model (CVODES) under an input case; monitor-"
+                       description="Trim, then integrate the integral model under an input case; monitor-"
                                    "station loads by force summation are among the outputs.")
     add_model_argument(p)
     add_flight_point_arguments(p)
@@ -24,9 +24,12 @@ def register(sub) -> argparse.ArgumentParser:
     p.add_argument("--period", type=float, default=2.0, metavar="S", help="doublet period, s")
     p.add_argument("--gradient", type=float, default=50.0, metavar="H", help="1-cos gust gradient distance H, m")
     p.add_argument("--dt", type=float, default=0.02, metavar="S", help="output step, s")
-    p.add_argument("--method", choices=("rosenbrock", "cvodes"), default="rosenbrock",
-                   help="integrator: Rosenbrock-W (ROS2, 4 steps per output step, frozen trim jacobian; default) "
-                        "or CVODES (adaptive BDF, slower)")
+    p.add_argument("--method", choices=METHODS, default="ros34pw2",
+                   help="integrator: ros34pw2 (default: Rosenbrock-W of order 3 on the partitioned model - lag "
+                        "system in sparse/dense linear algebra - with the complete trim jacobian; step 2H/V/20 "
+                        "for a gust, at most 0.05 s, 0.01 s for doublets), ros2 (partitioned, 4 steps per output "
+                        "step), rosenbrock (the one-piece ROS2 on the whole graph, slow with the full wake) or "
+                        "cvodes (adaptive BDF, the reference; slowest)")
     p.add_argument("--out", metavar="FILE.nc", help="write time histories to a netCDF file")
     p.add_argument("--plot", metavar="FOLDER", help="write plots to a folder")
     p.add_argument("--json", action="store_true", help="print a JSON summary (peak loads and responses)")
