@@ -148,7 +148,7 @@ def test_simulation_rosenbrock_converges_to_cvodes(flexible_trim, tmp_path):
     ref = simulate(flexible_trim, "gust-1cos", 1.5, 0.02, 10.0, gradient=40.0, method="cvodes")
     errs = []
     for sub in (2, 4):
-        s = simulate(flexible_trim, "gust-1cos", 1.5, 0.02, 10.0, gradient=40.0, substeps=sub)
+        s = simulate(flexible_trim, "gust-1cos", 1.5, 0.02, 10.0, gradient=40.0, substeps=sub, method="rosenbrock")
         e = []
         for n in ("n_z", "wing_y2p79_My"):
             a, b = s.output(n) - s.output(n)[0], ref.output(n) - ref.output(n)[0]

@@ -173,3 +173,24 @@ def test_models_without_lag_states_run_partitioned(model, options):
     ref = simulate(tp, "elevator-doublet", 1.0, 0.02, method="cvodes", **kw)
     e = _increment_errors(simulate(tp, "elevator-doublet", 1.0, 0.02, **kw), ref)
     assert e[0] < 2e-4 and e[1] < 2e-3, e
+
+
+def test_wake_vortex_encounter_partitioned_equals_the_graph_and_is_symmetric(full):
+    from symaero.integral.encounter import WakeEncounter
+
+    enc = WakeEncounter(d_V=60.0)  # symmetric crossing (Psi_V = 90 deg), CG 60 m before the wake
+    T = enc.suggested_duration(100.0, 60.0)
+    fast = simulate(full, "wake-vortex", T, 0.01, encounter=enc, step=0.01)
+    # the one-piece ROS2 evaluates the field inside the model's graph (no partitioning, no
+    # precomputed forcing): a fine-step reference; measured agreement 3e-4 (n_z) and 6e-4
+    # (bending), ROS2's own error at 1.25 ms
+    ref = simulate(full, "wake-vortex", T, 0.01, encounter=enc, method="rosenbrock", step=0.00125)
+    e = _increment_errors(fast, ref)
+    assert e[0] < 2e-3 and e[1] < 4e-3, e
+    # the pair loads the aircraft strongly: upwash outside the cores, downwash between them
+    dn = fast.output("n_z") - fast.output("n_z")[0]
+    assert dn.max() > 0.1 and dn.min() < -0.3
+    assert np.argmax(dn) < np.argmin(dn)  # upwash of the first vortex comes first
+    # symmetric crossing of a symmetric aircraft: no lateral motion (round-off of cos(pi/2))
+    for k in ("v", "p", "r", "phi"):
+        assert np.abs(fast.x[:, fast.state_names.index(k)]).max() < 1e-8, k

@@ -155,6 +155,19 @@ class PartitionedModel:
         self.dense_rows = dense
         self.H = np.vstack([Phi.T @ D, self.R_F])  # (nz + nF, nA): z and the dense rows of R x_A
 
+    # -- atmospheric fields ----------------------------------------------------------------------
+    def field_forcing(self, field) -> ca.Function:
+        """``g(x_s, t) -> (z_gust, wdot)`` of an atmospheric field that depends on the aircraft's
+        position and attitude (:meth:`IntegralModel.field_disturbance`): the generalised gust
+        loads per unit q ``Phi^T (A0G w + A1G wdot)`` and the panel rates ``wdot`` (for ``E1G wdot``).
+        The W matrix keeps the still-air jacobian (a W-method's order holds for any ``W``)."""
+        m = self.model
+        xs = ca.MX.sym("x_s", self.nS)
+        t = ca.MX.sym("t")
+        w = m.field_disturbance(field, ca.vertcat(xs, ca.DM.zeros(self.nA)), t)
+        zg = ca.mtimes(ca.DM(self.Cg), w)
+        return ca.Function("field_forcing", [xs, t], [zg, w[self.nw:], w], ["x_s", "t"], ["z_gust", "wdot", "w"])
+
     # -- inputs --------------------------------------------------------------------------------
     def forcing(self, u: np.ndarray, w: np.ndarray, rates: bool = True) -> LagForcing:
         """:class:`LagForcing` of input histories ``u`` (nt, nu) and ``w`` (nt, 2 nw) = {w, wdot}

@@ -61,7 +61,7 @@ from ..errors import SolverError
 from .linearise import IntegralTrim
 from .partitioned import PartitionedModel
 
-INPUTS = ("elevator-doublet", "aileron-doublet", "rudder-doublet", "gust-1cos")
+INPUTS = ("elevator-doublet", "aileron-doublet", "rudder-doublet", "gust-1cos", "wake-vortex")
 
 
 @dataclass
@@ -108,6 +108,8 @@ def input_expressions(point: IntegralTrim, case: str, amplitude: float, period: 
         e = np.zeros(m.inputs.size)
         e[k] = 1.0
         u = u0 + (e[None, :] * sig if num else ca.DM(e) * sig)
+    elif case == "wake-vortex":
+        pass  # the disturbance depends on the state: :func:`simulate` evaluates the field
     elif case == "gust-1cos":
         x = m.surface_points()[:, 0]
         s = m.speed * t - (x - x.min())
@@ -126,6 +128,9 @@ METHODS = ("ros34pw2", "ros2", "rosenbrock", "cvodes")
 
 #: steps per output step of the ROS2 methods unless given (the previous default)
 DEFAULT_SUBSTEPS = {"ros34pw2": 1, "ros2": 4, "rosenbrock": 4, "cvodes": 1}
+#: default step of ``ros34pw2`` through a wake vortex pair, s: a panel crosses a 1.8 m core
+#: (radius of peak velocity) in 0.036 s at 100 m/s; 0.01 s is within 1.2e-4 (n_z) of 0.0025 s
+WAKE_VORTEX_STEP = 0.01
 #: largest default step of ``ros34pw2``, s (module docstring)
 MAX_STEP = 0.05
 
@@ -289,7 +294,10 @@ def step_size(method: str, case: str, dt_out: float, t_end: float, substeps: int
     elif substeps is not None:
         target = dt_out / max(1, int(substeps))
     elif method == "ros34pw2":
-        target = min(MAX_STEP, 0.05 / 5 if case.endswith("-doublet") else 2 * gradient / speed / 20)
+        if case == "wake-vortex":
+            target = WAKE_VORTEX_STEP
+        else:
+            target = min(MAX_STEP, 0.05 / 5 if case.endswith("-doublet") else 2 * gradient / speed / 20)
     else:
         target = dt_out / DEFAULT_SUBSTEPS[method]
     if method != "ros34pw2":  # steps end on the output times
@@ -320,7 +328,7 @@ def w_step(tab: WTableau, rhs, solve, x: tuple, f0: tuple, h: float) -> tuple:
 
 def integrate_partitioned(pm: PartitionedModel, tableau: WTableau, x0: np.ndarray, u_ref: np.ndarray,
                           t_out: np.ndarray, h: float, inputs, gust_rate=None, progress=None,
-                          check=None) -> tuple[np.ndarray, np.ndarray]:
+                          check=None, field_forcing=None) -> tuple[np.ndarray, np.ndarray]:
     """Fixed-step Rosenbrock-W integration of the partitioned model (:mod:`.partitioned`).
 
     ``W = I - gamma h J`` with ``J`` the complete jacobian at ``x0``, ``u_ref`` (:class:`~.partitioned.WSolver`,
@@ -328,6 +336,8 @@ def integrate_partitioned(pm: PartitionedModel, tableau: WTableau, x0: np.ndarra
     step end points or, between them, the cubic Hermite interpolant of the end points and their
     derivatives (the first stage of every step evaluates ``f(t_n, x_n)``: free; error ``O(h^4)``).
     ``gust_rate(t)`` gives ``E1G wdot`` (:class:`GustRate`); without it the product is formed.
+    ``field_forcing`` (:meth:`~.partitioned.PartitionedModel.field_forcing`): an atmospheric field
+    evaluated at every stage from the stage state (wake vortex encounter).
     Returns ``(X_s, X_A)`` at ``t_out``.
     """
     nS = pm.nS
@@ -345,7 +355,14 @@ def integrate_partitioned(pm: PartitionedModel, tableau: WTableau, x0: np.ndarra
 
     def rhs(xs_, xA_, hA_, n, j):
         b = gust_rate(times[n, j]) if gust_rate is not None else (None if bg is None else bg[n, j])
-        return pm.rhs(xs_, xA_, Uu[n, j], zg[n, j], b, hA_)
+        z = zg[n, j]
+        if field_forcing is not None:
+            zf, wdf, _ = field_forcing(xs_, times[n, j])
+            z = z + np.asarray(zf).ravel()
+            if pm.nA:
+                bf = pm.E1G @ np.asarray(wdf).ravel()
+                b = bf if b is None else b + bf
+        return pm.rhs(xs_, xA_, Uu[n, j], z, b, hA_)
 
     xs, xA = x0[:nS].astype(float).copy(), x0[nS:].astype(float).copy()
     hA = pm.H @ xA  # carried along: the solve returns H v_A with v_A
@@ -374,7 +391,7 @@ def integrate_partitioned(pm: PartitionedModel, tableau: WTableau, x0: np.ndarra
 
 def simulate(point: IntegralTrim, case: str, duration: float, dt_out: float = 0.02, amplitude: float = 1.0,
              period: float = 2.0, gradient: float = 50.0, progress=None, method: str = "ros34pw2",
-             substeps: int | None = None, step: float | None = None) -> Simulation:
+             substeps: int | None = None, step: float | None = None, encounter=None) -> Simulation:
     """Integrate the integral model from the trim point under an input case (module docstring).
 
     ``method``: ``"ros34pw2"`` (default) or ``"ros2"``: :func:`integrate_partitioned`;
@@ -382,8 +399,16 @@ def simulate(point: IntegralTrim, case: str, duration: float, dt_out: float = 0.
     previous default, kept as a baseline); ``"cvodes"``: CasADi's CVODES (BDF, Newton with the
     exact jacobian; adaptive, the reference). The step: ``substeps`` per output step, or
     ``step`` (s; rounded to a divisor or a multiple of ``dt_out``), default :func:`step_size`.
+    ``case = "wake-vortex"`` flies through the vortex pair of ``encounter``
+    (:class:`~symaero.integral.encounter.WakeEncounter`, evaluated at the panels' actual earth
+    positions at every stage).
     """
     m = point.model
+    field = None
+    if case == "wake-vortex":
+        if encounter is None:
+            raise ValueError("input 'wake-vortex' needs an encounter (symaero.integral.encounter.WakeEncounter)")
+        field = encounter.field(point.trim.altitude)
     if duration <= 0 or dt_out <= 0:
         raise ValueError("duration and output step must be positive")
     if method not in METHODS:
@@ -400,15 +425,20 @@ def simulate(point: IntegralTrim, case: str, duration: float, dt_out: float = 0.
 
         inputs(np.zeros(1))  # bad case names raise here
         rate = GustRate(pm, amplitude, gradient) if case == "gust-1cos" and pm.nA else None
+        ff = pm.field_forcing(field) if field is not None else None
         XS, XA = integrate_partitioned(pm, ROS34PW2 if method == "ros34pw2" else ROS2, x0,
                                        np.asarray(point.trim.u, float), grid, h, inputs, rate, say,
-                                       lambda xx, tt: _check(xx, m, case, tt))
+                                       lambda xx, tt: _check(xx, m, case, tt), field_forcing=ff)
         U, Wg = inputs(grid)
+        if ff is not None:
+            Wg = np.asarray(ff.map(grid.size)(XS.T, grid[None, :])[2]).T
         Y = pm.outputs(XS, XA, U, Wg)
         return Simulation(grid, np.hstack([XS, XA]), Y, U, m.state.names, m.outputs.names, m.input_names, case)
     t = ca.MX.sym("t")
     x = ca.MX.sym("x", m.state.size)
     u, w = input_expressions(point, case, amplitude, period, gradient, t)
+    if field is not None:
+        w = m.field_disturbance(field, x, t)
     xdot, y = _call(m, x, u, w)
     ode = {"x": x, "t": t, "ode": xdot}
     yf = ca.Function("y", [x, t], [y, u])
