@@ -93,8 +93,13 @@ def plot_models(sims: dict, enc, out: Path) -> str:
     import matplotlib.pyplot as plt
 
     names = [n for n in LOADS if n in next(iter(sims.values())).output_names] + ["n_z"]
-    fig, axs = plt.subplots(len(names), 1, figsize=(8, 2.0 * len(names)), sharex=True)
-    ref = {n: max(float(np.max(increments(sims[min(sims)], [n])[n])), 1e-12) for n in names}
+    # normalised by model 1's largest positive increment; loads the encounter leaves at round-off
+    # (the fin in a symmetric crossing) are left out
+    ref = {n: float(np.max(increments(sims[min(sims)], [n])[n])) for n in names}
+    big = {n: max(float(np.abs(increments(s, [n])[n]).max()) for s in sims.values()) for n in names}
+    names = [n for n in names if ref[n] > 1e-6 * max(big[n], 1.0)]
+    fig, axs = plt.subplots(len(names), 1, figsize=(8, 2.0 * len(names)), sharex=True, squeeze=False)
+    axs = axs[:, 0]
     for number, sim in sorted(sims.items()):
         inc = increments(sim, names)
         for ax, n in zip(axs, names):

@@ -18,4 +18,4 @@ def test_readme_has_the_two_commands():
     for marker in ("<!-- main-command -->", "<!-- test-command -->"):
         after = doc.split(marker)[1]
         assert after.lstrip().startswith("```bash")
-    assert "symaero steady models/generic_transport.toml" in doc.split("<!-- main-command -->")[1].split("```")[1]
+    assert "symaero simulate models/generic_transport.toml --input wake-vortex" in doc.split("<!-- main-command -->")[1].split("```")[1]

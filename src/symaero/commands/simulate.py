@@ -105,9 +105,9 @@ def run(args: argparse.Namespace) -> int:
         return 0
     print(f"simulated {args.duration:g} s of '{args.input}' in {wall:.1f} s ({args.duration / wall:.1f}x real time), "
           f"{len(sim.state_names)} states")
-    for n in ("alpha", "n_z", "CL"):
+    for n, scale, unit in (("alpha", 180.0 / 3.141592653589793, " deg"), ("n_z", 1.0, ""), ("CL", 1.0, "")):
         i = sim.output_names.index(n)
-        print(f"  {n:8s} increment {inc[:, i].min(): .4g} ... {inc[:, i].max(): .4g}")
+        print(f"  {n:8s} increment {scale * inc[:, i].min(): .4g} ... {scale * inc[:, i].max(): .4g}{unit}")
     big = sorted([(max(abs(p["min"]), abs(p["max"])), n) for n, p in peaks.items() if n.endswith("_My")], reverse=True)[:5]
     for v, n in big:
         print(f"  {n:22s} peak incremental {v / 1e3:.1f} kN m")
