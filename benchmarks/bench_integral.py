@@ -57,7 +57,7 @@ LOADS = ("n_z", "wing_y2p79_My")
 def stage(label: str, f):
     t = time.perf_counter()
     out = f()
-    print(f"{label:52s} {time.perf_counter() - t:8.2f} s")
+    print(f"{label:52s} {time.perf_counter() - t:8.2f} s", flush=True)
     return out
 
 
@@ -80,7 +80,7 @@ def run(tp, method: str, duration: float, label: str, ref=None, **kw):
     return sim
 
 
-def simulations(tp, title: str, baseline_seconds: float, reference: str) -> None:
+def simulations(tp, title: str, baseline_seconds: float, reference: str, cvodes: bool = True) -> None:
     print(f"simulation, {title} ({tp.model.state.size} states), 1-cos gust U = 10 m/s, H = 60 m, outputs every 0.02 s")
     # the first partitioned run of a model builds its graphs ("cold"): before any reference run
     cold = run(tp, "ros34pw2", DURATION, f"ros34pw2 (default, h = 0.05 s), cold, {DURATION:g} s")
@@ -95,7 +95,7 @@ def simulations(tp, title: str, baseline_seconds: float, reference: str) -> None
     d = DURATION if reference == "cvodes" else baseline_seconds
     if d > 0:
         run(tp, "rosenbrock", d, f"rosenbrock: one-piece ROS2 (h = 5 ms), {d:g} s", ref)
-    if reference != "cvodes" and baseline_seconds > 0:
+    if reference != "cvodes" and baseline_seconds > 0 and cvodes:
         run(tp, "cvodes", baseline_seconds, f"cvodes (rtol 1e-6), {baseline_seconds:g} s", ref)
 
 
@@ -106,6 +106,9 @@ def main() -> None:
     ap.add_argument("--baseline-seconds", type=float, default=0.2,
                     help="simulated time of the one-piece baselines with the full wake (0: skip them; measured "
                          "0.0027 sim s / wall s for rosenbrock, dominated by the dense 4044 x 4044 jacobian)")
+    ap.add_argument("--full-wake-cvodes", action="store_true",
+                    help="also run CVODES on the full wake for --baseline-seconds (slow: 0.2 s did not finish in "
+                         "12 minutes on the 2-core machine)")
     args = ap.parse_args()
     print(f"OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS')}, load average "
           f"{' '.join(open('/proc/loadavg').read().split()[:3]) if os.path.exists('/proc/loadavg') else '?'}")
@@ -120,7 +123,7 @@ def main() -> None:
         imf = stage("build (full wake)", lambda: IntegralModel(m, 102.1, 0.0, IntegralOptions.from_model(m, wake_tol=0.0)))
         print(f"  states {imf.state.size}")
         tpf = stage("trim (full wake model, lag states at zero)", lambda: trim_integral(imf))
-        simulations(tpf, "full wake", args.baseline_seconds, "ros34pw2")
+        simulations(tpf, "full wake", args.baseline_seconds, "ros34pw2", cvodes=args.full_wake_cvodes)
     sys.stdout.flush()
 
 

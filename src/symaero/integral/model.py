@@ -568,7 +568,10 @@ class IntegralModel:
         Gt = constant_matrix(self.G.T)
         if quasi_flexible and isinstance(self.qs, DatabaseQuasiSteady):
             return ca.mtimes(Gt, self.qs.panel_loads(V_geom, om_geom, controls, rho, flexible=True))
-        P_r = ca.mtimes(Gt, self.qs.panel_loads(V_geom, om_geom, controls, rho))
+        if isinstance(self.qs, DatabaseQuasiSteady):
+            P_r = ca.mtimes(Gt, self.qs.panel_loads(V_geom, om_geom, controls, rho))
+        else:  # G_Ag^T folded into the unit-solution constants (no 6NP panel vector in the graph)
+            P_r = self.qs.nodal_loads(V_geom, om_geom, controls, rho, self.G.T)
         if not quasi_flexible or not self.nQ:
             return P_r
         A0 = self.rfa.A0[:, :self.nQ]

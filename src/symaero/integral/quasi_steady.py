@@ -117,9 +117,23 @@ class QuasiSteadyAero:
         rho
             Air density.
         """
+        return self.nodal_loads(V_geom, omega_geom, controls, rho, None)
+
+    def nodal_loads(self, V_geom: ca.MX, omega_geom: ca.MX, controls: ca.MX, rho: ca.MX,
+                    GT: sp.spmatrix | None) -> ca.MX:
+        """``GT P_A`` for a constant (sparse) matrix ``GT`` on the 6NP panel loads (``None``: ``P_A``).
+
+        The transfer is folded into the constants, so the panel vector is never formed: the
+        surface rows of ``GT`` multiply the Kutta-Joukowski loads directly, and the body terms
+        become ``(GT_b F0) + (GT_b dF) xi`` (a few columns instead of 6 NP_b rows per variable).
+        """
         lat = self.lattice
-        surf = ~lat.is_body
-        ks = np.flatnonzero(surf)
+        ks = np.flatnonzero(~lat.is_body)
+        npn = lat.n_panels
+        if GT is None:
+            GT = sp.identity(6 * npn, format="csr")
+        GT = sp.csr_matrix(GT)
+        idx = (6 * ks[:, None] + np.arange(6)[None, :]).ravel()
         V = ca.norm_2(V_geom)
         gam = (ca.mtimes(ca.DM(self.gamma_V), V_geom) + ca.mtimes(ca.DM(self.gamma_omega), omega_geom))
         if self.gamma_ctrl.shape[1]:
@@ -140,20 +154,19 @@ class QuasiSteadyAero:
         d = lat.dc25[ks]
         m = [f[1] * ca.DM(d[:, 2]) - f[2] * ca.DM(d[:, 1]), f[2] * ca.DM(d[:, 0]) - f[0] * ca.DM(d[:, 2]),
              f[0] * ca.DM(d[:, 1]) - f[1] * ca.DM(d[:, 0])]
-        rows = ca.horzcat(*f, *m).T  # 6 x NPs
-        Ps = ca.vec(rows)
-        # scatter surface rows into the 6NP vector; bodies from their derivatives
-        npn = lat.n_panels
-        idx = (6 * ks[:, None] + np.arange(6)[None, :]).ravel()
-        sel = sp.csr_matrix((np.ones(idx.size), (idx, np.arange(idx.size))), shape=(6 * npn, idx.size))
-        out = ca.mtimes(constant_matrix(sel), Ps)
+        Ps = ca.vec(ca.horzcat(*f, *m).T)  # surface panels, 6 rows each
+        out = ca.mtimes(constant_matrix(GT[:, idx]), Ps)
         if lat.n_bodies:
             q = 0.5 * rho * V**2
             alpha = ca.atan2(V_geom[2], V_geom[0])
             beta = ca.asin(-V_geom[1] / V)
             rates = ca.vertcat(-omega_geom[0] * self.b / (2 * V), omega_geom[1] * self.c / (2 * V), -omega_geom[2] * self.b / (2 * V))
             xi = ca.vertcat(alpha, beta, rates)
-            out = out + q * (ca.DM(self.body_F0) + ca.mtimes(ca.DM(self.body_dF), xi))
+            b6 = np.flatnonzero(np.repeat(lat.is_body, 6))
+            GTb = GT[:, b6]
+            F0 = np.asarray(GTb @ self.body_F0[b6]).ravel()
+            dF = np.asarray(GTb @ self.body_dF[b6])
+            out = out + q * (ca.DM(F0) + ca.mtimes(ca.DM(dF), xi))
         return out
 
     def drag_force(self, V_geom: ca.MX, F_geom: ca.MX, rho: ca.MX) -> ca.MX:
