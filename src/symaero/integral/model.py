@@ -1,6 +1,7 @@
 """The integral aircraft model as one CasADi graph (seed 3.3-3.4, 4.2).
 
-``f(x, u, w, p) -> (xdot, y)`` with
+``f(x, u, w) -> (xdot, y)`` (and ``f(x, u, t, p)`` flying through an atmospheric field whose
+parameters are ``p``, :meth:`IntegralModel.field_function`) with
 
 * ``x``: rigid body ``u v w p q r r_N r_E r_D phi theta psi`` (body axes, flat earth), elastic
   modal rates and coordinates ``etadot_i, eta_i`` and the UVLM lag states ``x_A`` (the
