@@ -37,7 +37,8 @@ from symaero.integral.simulate import simulate
 from symaero.model import load_model
 
 SPEED, ALTITUDE = 102.1, 0.0
-LOADS = ("wing_y2p79_Fz", "wing_y2p79_Mx", "wing_y2p79_My", "htp_y1p16_Mx", "vtp_z1p85_Mx", "fuselage_x45p24_My")
+LOADS = ("wing_y2p79_Fz", "wing_y2p79_Mx", "wing_y2p79_My", "htp_y1p16_Mx", "vtp_z1p85_Mx", "fuselage_x45p24_My",
+         "n_z_cockpit")
 
 
 def say(msg: str) -> None:

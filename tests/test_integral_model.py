@@ -216,3 +216,44 @@ def test_quasi_steady_loads_equal_the_steady_vlm(model):
         Mq = (np.cross(vlm.lattice.centre[surf], P[surf, :3]) + P[surf, 3:]).sum(0)
         Mr = (np.cross(vlm.lattice.centre[surf], ref.force[surf]) + ref.moment[surf]).sum(0)
         assert abs(Mq[1] / Mr[1] - 1) < 3e-2
+
+
+def test_accelerometers_follow_rigid_kinematics_plus_the_elastic_acceleration(flexible, flexible_trim):
+    from symaero.aero.flow import BODY_TO_GEOMETRY
+    from symaero.integral.model import G0
+    from symaero.integral.simulate import simulate
+
+    im = flexible
+    y0 = flexible_trim.outputs()
+    # trim: no rotation, no vibration - every point reads the CG's load factor (cos(theta) in n_z)
+    for name, _, _ in im.accelerometers:
+        assert y0[f"n_z_{name}"] == pytest.approx(y0["n_z"], abs=1e-12)
+        assert y0[f"n_x_{name}"] == pytest.approx(np.sin(flexible_trim.trim.theta), abs=1e-9)
+    s = simulate(flexible_trim, "elevator-doublet", 1.5, 0.02, 2.0, period=1.0)
+    st = im.state
+    # independent reference at the output states, from the state derivative: the CG's n_z plus
+    # (omegadot x r + omega x (omega x r)) / g for the rigid part and Phi_E(node) etaddot / g
+    f = im.function
+
+    def extra(k, r, node):
+        xd = np.asarray(f(s.x[k], s.u[k], im.zero_disturbance())[0]).ravel()
+        om = s.x[k, [st.index(n) for n in ("p", "q", "r")]]
+        omd = xd[[st.index(n) for n in ("p", "q", "r")]]
+        etadd = xd[[st.index(f"etadot_{i + 1}") for i in range(im.nE)]]
+        fb = np.cross(omd, r) + np.cross(om, np.cross(om, r))
+        fb = fb + BODY_TO_GEOMETRY @ im.Phi_E[6 * node:6 * node + 3, :im.nE] @ etadd
+        return np.array([fb[0], fb[1], -fb[2]]) / G0
+
+    ref_cg = [a for a in im.accelerometers if a[0] == "cg"][0]
+    for name, r, node in im.accelerometers:
+        err = 0.0
+        for k in range(0, s.t.size, 5):
+            e = extra(k, r, node)
+            err = max(err, abs(s.output(f"n_z_{name}")[k] - (s.output("n_z")[k] + e[2])))
+            d = e - extra(k, ref_cg[1], ref_cg[2])
+            for i, c in enumerate("xy"):
+                err = max(err, abs(s.output(f"n_{c}_{name}")[k] - s.output(f"n_{c}_cg")[k] - d[i]))
+        assert err < 1e-9, (name, err)
+    # the doublet pitches the aircraft: the cockpit feels more than the CG (and the elastic part)
+    dn = s.output("n_z_cockpit") - s.output("n_z_cg")
+    assert np.abs(dn).max() > 0.02

@@ -146,6 +146,17 @@ def engines_of(model: Model, cg: np.ndarray) -> list[Engine]:
     return out
 
 
+def accelerometers_of(model: Model, nodes: np.ndarray, cg: np.ndarray) -> list[tuple[str, np.ndarray, int]]:
+    """``(name, position relative to the CG in body axes, nearest g-set node)`` of the
+    ``[[accelerometer]]`` tables."""
+    out = []
+    for a in model.extra.get("accelerometer", []):
+        p = np.asarray(a["position"], float)
+        k = int(np.argmin(np.linalg.norm(nodes - p, axis=1)))
+        out.append((a["name"], BODY_TO_GEOMETRY @ (p - cg), k))
+    return out
+
+
 def monitor_stations(model: Model, structure: StructuralModel, cg: np.ndarray) -> list[MonitorStation]:
     """Loads monitor stations of the ``[[monitor]]`` tables on the ``g``-set nodes.
 
@@ -261,6 +272,7 @@ class IntegralModel:
         self.stations = monitor_stations(model, self.structure, self.cg)
         self.S_mon = monitor_station_matrix(self.structure.g_positions, self.stations)
         self.engines = engines_of(model, self.cg)
+        self.accelerometers = accelerometers_of(model, self.structure.g_positions, self.cg)
         self.thrust_nodal = self._thrust_nodal_matrix(model)
         area = self.lattice.area / self.lattice.area.sum()
         share = np.zeros((6 * self.lattice.n_panels, 3))
@@ -550,10 +562,27 @@ class IntegralModel:
             outs.append(eta)
         names += station_load_names(self.stations)
         outs.append(mon)
+        for name, r_b, node in self.accelerometers:
+            names += [f"n_x_{name}", f"n_y_{name}", f"n_z_{name}"]
+            outs.append(self._point_load_factor(a_R, om_B, r_b, node, etadd if flexible else None))
         F_T, M_T = self.eom.thrust_loads(thrust)
         return {"xdot": xdot, "y": ca.vertcat(*outs), "y_names": names, "F_aero": F_B, "M_aero": M_B_aero, "L_g": L_g,
                 "F_total": F_B + F_T, "M_total": M_B_aero + M_T, "rho": rho, "etadd": etadd,
                 "q": q}
+
+    def _point_load_factor(self, a_R, om_B, r_b: np.ndarray, node: int, etadd):
+        """Load factors ``(n_x, n_y, n_z)`` at a point (body axes; ``n_z`` positive up, 1 in level flight).
+
+        Specific force of the rigid motion ``a + omegadot x r + omega x (omega x r)`` (``a_R`` of
+        3.4.3, the gravity already subtracted) plus the elastic acceleration of the nearest node
+        ``Phi_E eta_ddot``; ``n = (f_x, f_y, -f_z) / g0``.
+        """
+        r = ca.DM(r_b)
+        f = a_R[0:3] + ca.cross(a_R[3:6], r) + ca.cross(om_B, ca.cross(om_B, r))
+        if etadd is not None:
+            trans = BODY_TO_GEOMETRY @ self.Phi_E[6 * node:6 * node + 3, :self.nE]
+            f = f + ca.mtimes(ca.DM(trans), etadd)
+        return ca.vertcat(f[0], f[1], -f[2]) / G0
 
     def _quasi_steady_nodal_loads(self, V_geom, om_geom, controls, rho, q, quasi_flexible: bool):
         """Nodal loads ``G_Ag^T P_A^NL`` of the quasi-steady data, rigid or quasi-flexible (4.2).

@@ -2,6 +2,7 @@
 
 ``[[engine]]`` gives thrust inputs (engines on a symmetric aircraft are given for the
 starboard side and mirrored), ``[[monitor]]`` sets of loads monitor stations along a beam,
+``[[accelerometer]]`` points whose load factors are outputs,
 ``[integral]`` the model-integration options of seed 4.2 and table 5.1. The validated
 tables land in ``Model.extra["engine"]``, ``["monitor"]`` and ``["integral"]``.
 """
@@ -25,6 +26,12 @@ MONITOR_SCHEMA: dict[str, Field] = {
                   "or root), 'forward' (smaller x) or 'aft' (larger x); 'auto' = outboard, and for a fuselage "
                   "forward of the CG / aft of it", default="auto", choices=("auto", "outboard", "forward", "aft")),
     "both_sides": Field("bool", "on a symmetric beam, also stations on the port half", default=False),
+}
+
+ACCELEROMETER_SCHEMA: dict[str, Field] = {
+    "name": Field("str", "name of the point (outputs n_x_<name>, n_y_<name>, n_z_<name>)", required=True),
+    "position": Field("vec3", "point, geometry frame, m (the elastic motion is that of the nearest structural node)",
+                      required=True),
 }
 
 INTEGRAL_SCHEMA: dict[str, Field] = {
@@ -58,5 +65,7 @@ INTEGRAL_SCHEMA: dict[str, Field] = {
 TABLES: dict[str, Field] = {
     "engine": Field("tables", "engines (thrust inputs of the integral model)", schema=ENGINE_SCHEMA),
     "monitor": Field("tables", "loads monitor stations (force summation, seed 3.4.3 and 5.3)", schema=MONITOR_SCHEMA),
+    "accelerometer": Field("tables", "points whose load factors are outputs of the integral model (rigid-body "
+                           "kinematics plus the elastic acceleration; seed Figs. 5.18-5.19)", schema=ACCELEROMETER_SCHEMA),
     "integral": Field("table", "options of the integral aircraft model (seed 4.2, table 5.1)", schema=INTEGRAL_SCHEMA),
 }
