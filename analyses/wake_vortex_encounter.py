@@ -67,6 +67,14 @@ def increments(sim, names):
     return {n: sim.output(n) - sim.output(n)[0] for n in names if n in sim.output_names}
 
 
+def save(fig, path: Path) -> str:
+    import matplotlib.pyplot as plt
+
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return str(path)
+
+
 def plot_coefficients(sim, enc, out: Path) -> str:
     import matplotlib
     matplotlib.use("Agg")
@@ -82,10 +90,7 @@ def plot_coefficients(sim, enc, out: Path) -> str:
         ax.grid(True, alpha=0.3)
     axs[-1].set_xlabel("t [s]")
     fig.suptitle(f"encounter {enc.case_key}, model 1, V = {ref:.1f} m/s")
-    p = out / f"coefficients_{enc.case_key}.png"
-    fig.savefig(p, dpi=110)
-    plt.close(fig)
-    return str(p)
+    return save(fig, out / f"coefficients_{enc.case_key}.png")
 
 
 def plot_models(sims: dict, enc, out: Path) -> str:
@@ -111,10 +116,7 @@ def plot_models(sims: dict, enc, out: Path) -> str:
     axs[0].legend(fontsize=7, ncol=4)
     axs[-1].set_xlabel("t [s]")
     fig.suptitle(f"encounter {enc.case_key}: increments in % of model {min(sims)}'s maximum")
-    p = out / f"models_{enc.case_key}.png"
-    fig.savefig(p, dpi=110)
-    plt.close(fig)
-    return str(p)
+    return save(fig, out / f"models_{enc.case_key}.png")
 
 
 def main() -> None:

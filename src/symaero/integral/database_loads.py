@@ -33,6 +33,7 @@ from ..aero.database import AeroDatabase, load_database
 from ..aero.load_mapping import mapping_function, reference_grid
 from ..errors import ModelError
 from ..geometry.lattice import Lattice
+from .quasi_steady import flight_variables
 
 
 class DatabaseQuasiSteady:
@@ -82,21 +83,11 @@ class DatabaseQuasiSteady:
     def from_file(cls, path: str | Path, lattice: Lattice, mach: float, qbar: float, cd0: float) -> "DatabaseQuasiSteady":
         return cls(load_database(path), lattice, mach, qbar, cd0, str(path))
 
-    def flight_variables(self, V_geom: ca.MX, omega_geom: ca.MX):
-        """``alpha, beta`` (rad) and ``p^, q^, r^`` of the onset velocity and the body rates."""
-        V = ca.norm_2(V_geom)
-        alpha = ca.atan2(V_geom[2], V_geom[0])
-        beta = ca.asin(-V_geom[1] / V)
-        # body rates from geometry-axis rates: p = -w_x, q = w_y, r = -w_z
-        hat = ca.vertcat(-omega_geom[0] * self.b / (2 * V), omega_geom[1] * self.c / (2 * V),
-                         -omega_geom[2] * self.b / (2 * V))
-        return alpha, beta, hat
-
     def station_loads(self, V_geom: ca.MX, omega_geom: ca.MX, controls: ca.MX, flexible: bool = False) -> ca.MX:
         """Station loads per unit dynamic pressure, ``(6 NSt,)`` (row-major ``[F; M]`` per station)."""
         if flexible and self.quasi_flexible is None:
             raise ValueError("the database has no quasi-flexible tables (qbar axis is [0] only)")
-        alpha, beta, hat = self.flight_variables(V_geom, omega_geom)
+        alpha, beta, hat = flight_variables(V_geom, omega_geom, self.b, self.c)
         d = ca.vertcat(*[controls[i] if i >= 0 else ca.MX(0) for i in self._ctrl_index]) if self._ctrl_index else ca.MX(0, 1)
         L, _ = self._tables[flexible](alpha, beta, hat, 0.0, d)
         return L

@@ -553,7 +553,7 @@ class IntegralModel:
         Fa_geom = ca.mtimes(D, F_B)
         e_l = ca.vertcat(-ca.sin(alpha), 0, ca.cos(alpha))
         CL = ca.dot(Fa_geom, e_l) / (q * S)
-        F_T, _ = self.eom.thrust_loads(thrust)
+        F_T, M_T = self.eom.thrust_loads(thrust)
         n_z = -(F_B[2] + F_T[2]) / (self.modal.total_mass * G0)  # body-axis load factor
         names = ["V", "alpha", "beta", "CL", "n_z", "Fx", "Fy", "Fz", "Mx", "My", "Mz"]
         outs = [V, alpha, beta, CL, n_z, F_B, M_B]
@@ -565,7 +565,6 @@ class IntegralModel:
         for name, r_b, node in self.accelerometers:
             names += [f"n_x_{name}", f"n_y_{name}", f"n_z_{name}"]
             outs.append(self._point_load_factor(a_R, om_B, r_b, node, etadd if flexible else None))
-        F_T, M_T = self.eom.thrust_loads(thrust)
         return {"xdot": xdot, "y": ca.vertcat(*outs), "y_names": names, "F_aero": F_B, "M_aero": M_B_aero, "L_g": L_g,
                 "F_total": F_B + F_T, "M_total": M_B_aero + M_T, "rho": rho, "etadd": etadd,
                 "q": q}
@@ -595,10 +594,10 @@ class IntegralModel:
         no load from the rigid-body accelerations). Hence, with these data, 4.2.1, 4.2.2 and
         4.2.3 have the same static equilibria (the static aeroelastic effect counted once).
         """
-        Gt = constant_matrix(self.G.T)
-        if quasi_flexible and isinstance(self.qs, DatabaseQuasiSteady):
-            return ca.mtimes(Gt, self.qs.panel_loads(V_geom, om_geom, controls, rho, flexible=True))
         if isinstance(self.qs, DatabaseQuasiSteady):
+            Gt = constant_matrix(self.G.T)
+            if quasi_flexible:
+                return ca.mtimes(Gt, self.qs.panel_loads(V_geom, om_geom, controls, rho, flexible=True))
             P_r = ca.mtimes(Gt, self.qs.panel_loads(V_geom, om_geom, controls, rho))
         else:  # G_Ag^T folded into the unit-solution constants (no 6NP panel vector in the graph)
             P_r = self.qs.nodal_loads(V_geom, om_geom, controls, rho, self.G.T)

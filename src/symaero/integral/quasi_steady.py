@@ -36,6 +36,16 @@ from ..geometry.lattice import Lattice
 BODY_VARIABLES = ("alpha", "beta", "p_hat", "q_hat", "r_hat")
 
 
+def flight_variables(V_geom: ca.MX, omega_geom: ca.MX, b: float, c: float):
+    """``alpha, beta`` (rad) and ``(p^, q^, r^)`` of the onset velocity (geometry axes) and the
+    geometry-axis rates: ``p = -w_x``, ``q = w_y``, ``r = -w_z``; ``p^ = p b/(2V)`` etc."""
+    V = ca.norm_2(V_geom)
+    alpha = ca.atan2(V_geom[2], V_geom[0])
+    beta = ca.asin(-V_geom[1] / V)
+    hat = ca.vertcat(-omega_geom[0] * b / (2 * V), omega_geom[1] * c / (2 * V), -omega_geom[2] * b / (2 * V))
+    return alpha, beta, hat
+
+
 @dataclass
 class QuasiSteadyAero:
     """Unit solutions and geometry of the quasi-steady loads (module docstring).
@@ -158,9 +168,7 @@ class QuasiSteadyAero:
         out = ca.mtimes(constant_matrix(GT[:, idx]), Ps)
         if lat.n_bodies:
             q = 0.5 * rho * V**2
-            alpha = ca.atan2(V_geom[2], V_geom[0])
-            beta = ca.asin(-V_geom[1] / V)
-            rates = ca.vertcat(-omega_geom[0] * self.b / (2 * V), omega_geom[1] * self.c / (2 * V), -omega_geom[2] * self.b / (2 * V))
+            alpha, beta, rates = flight_variables(V_geom, omega_geom, self.b, self.c)
             xi = ca.vertcat(alpha, beta, rates)
             b6 = np.flatnonzero(np.repeat(lat.is_body, 6))
             GTb = GT[:, b6]
@@ -192,4 +200,4 @@ def _panel6(res) -> np.ndarray:
     return np.hstack([res.force, res.moment]).reshape(-1)
 
 
-__all__ = ["QuasiSteadyAero"]
+__all__ = ["QuasiSteadyAero", "flight_variables"]

@@ -272,9 +272,7 @@ class GustRate:
 
 def _gust_direction(m) -> np.ndarray:
     """Vertical component of the lifting-panel normals (the gust input per unit vertical gust)."""
-    if hasattr(m, "surface_normals"):
-        return np.asarray(m.surface_normals(), float)[:, 2]
-    return np.ones(m.n_surface)
+    return np.asarray(m.surface_normals(), float)[:, 2]
 
 
 def step_size(method: str, case: str, dt_out: float, t_end: float, substeps: int | None, step: float | None,
