@@ -54,9 +54,15 @@ def _linearise_one(model, args: argparse.Namespace, point, out: str, case: str) 
         tr = point.trim
         small = dataclasses.replace(tr, x=tr.x[: view.state.size])
         lin = linearise(view, small, name=model.name, route=args.route)
-    sys_ = lin.system
-    arrays = dict(A=sys_.A, B=sys_.B, C=sys_.C, D=sys_.D, state_names=np.array(sys_.state_labels),
-                  input_names=np.array(sys_.input_labels), output_names=np.array(sys_.output_labels))
+    if hasattr(lin, "state_names"):  # the integral model's: arrays, no python-control import
+        A, B, C, D, states, inputs, outputs = (lin.A, lin.B, lin.C, lin.D, lin.state_names, lin.input_names,
+                                               lin.output_names)
+    else:
+        sys_ = lin.system
+        A, B, C, D, states, inputs, outputs = (sys_.A, sys_.B, sys_.C, sys_.D, sys_.state_labels, sys_.input_labels,
+                                               sys_.output_labels)
+    arrays = dict(A=np.asarray(A), B=np.asarray(B), C=np.asarray(C), D=np.asarray(D), state_names=np.array(states),
+                  input_names=np.array(inputs), output_names=np.array(outputs))
     if hasattr(lin, "B_w"):  # disturbance inputs: panel normalwash and its rate, uniform-gust delays
         xs = point.model.surface_points()[:, 0]
         arrays.update(B_w=lin.B_w, D_w=lin.D_w, disturbance_names=np.array(lin.disturbance_names),
@@ -73,7 +79,7 @@ def _linearise_one(model, args: argparse.Namespace, point, out: str, case: str) 
     if args.json:
         return [m.to_dict() for m in lin.modes]
     print(f"linear model of {model.name}{f' ({case})' if case else ''} at V = {point.trim.speed:.2f} m/s, "
-          f"h = {point.trim.altitude:.0f} m: {sys_.nstates} states, {sys_.ninputs} inputs, {sys_.noutputs} outputs -> {out}")
+          f"h = {point.trim.altitude:.0f} m: {len(states)} states, {len(inputs)} inputs, {len(outputs)} outputs -> {out}")
     print(f"{'mode':<22} {'real [1/s]':>12} {'imag [rad/s]':>13} {'f [Hz]':>9} {'damping':>8}")
     for m in modes:
         print(f"{m['name']:<22} {m['real']:12.5f} {m['imag']:13.5f} {m['frequency_hz']:9.4f} {m['damping']:8.4f}")

@@ -57,12 +57,13 @@ from . import body_aero
 from .model import IntegralModel, IntegralOptions
 
 #: bump when the entry layout changes
-CACHE_FORMAT = 1
-_JACOBIANS = ("linearisation", "lag")
+CACHE_FORMAT = 2
+_JACOBIANS = ("linearisation", "lag", "partitioned")
 _FILES = ("core.casadi", "core_lag.casadi", *(f"jac_{k}.casadi" for k in _JACOBIANS), "constants.npz", "meta.json")
-#: files an entry may lack: the linearisation jacobian is built on first use (LazyJacobians) and
-#: added to the entry then
-_OPTIONAL = ("jac_linearisation.casadi",)
+#: files an entry may lack: jacobians built on first use (LazyJacobians) are added to the entry
+#: then (the partitioned jacobian of :mod:`.chain_jacobians` by ``linearise``; the whole graph's
+#: linearisation jacobian only by code that asks for it)
+_OPTIONAL = ("jac_linearisation.casadi", "jac_partitioned.casadi")
 _RFA_FIELDS = ("R", "E1", "E2", "A0", "A1", "A2", "D", "E1G", "E2G", "A0G", "A1G")
 
 
@@ -186,7 +187,7 @@ def save_entry(im: IntegralModel, folder: Path, key: str, ingredients: dict) -> 
         if isinstance(v, np.ndarray) or np.isscalar(v):
             arrays[f"modal_{f.name}"] = np.asarray(v)
     arrays.update(body_aero.entry_arrays(im))  # disturbance inputs on body panels ([integral] bodies)
-    savez_atomic(folder / "constants.npz", **arrays)
+    savez_atomic(folder / "constants.npz", compressed=True, **arrays)  # (the reduced wake's E2G is zeros)
     meta = {"key": key, "ingredients": ingredients, "control_names": list(im.control_names),
             "output_names": im.outputs.names, "rfa_names": {"inputs": list(rf.inputs), "gusts": list(rf.gusts),
                                                           "outputs": list(rf.outputs)},
@@ -259,7 +260,7 @@ def load_entry(folder: Path, model: Model, speed: float, altitude: float, option
     im._build_layouts(meta["control_names"], meta["output_names"])
     if im.nA != int(meta["nA"]):
         raise ValueError("cache entry: lag-state count differs")
-    im._set_functions(ca.Function.load(str(folder / "core.casadi")), LazyFunction(folder / "core_lag.casadi"),
+    im._set_functions(LazyFunction(folder / "core.casadi"), LazyFunction(folder / "core_lag.casadi"),
                       {k: LazyFunction(folder / f"jac_{k}.casadi") for k in _JACOBIANS
                        if (folder / f"jac_{k}.casadi").exists()})
     im.cache_entry = folder
@@ -285,6 +286,11 @@ class LazyFunction:
 
     def save(self, path: str) -> None:
         self.function.save(path)
+
+    def __getattr__(self, name: str):  # the rest of the Function interface (n_in, buffer, map, ...)
+        if name.startswith("_"):
+            raise AttributeError(name)
+        return getattr(self.function, name)
 
 
 def build_or_load(model: Model, speed: float, altitude: float, options: IntegralOptions | None = None, *,

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..flight.modes_classify import ClassifiedMode, classify_modes
-from ..flight.trim import RIGID_STATE, LinearModel, TrimResult, linearise, trim
+from ..flight.trim import RIGID_STATE, LinearModel, TrimResult, trim
 from .model import IntegralModel
 
 
@@ -28,7 +28,9 @@ class IntegralTrim:
     model: IntegralModel
 
     def outputs(self) -> dict[str, float]:
-        y = np.asarray(self.model.function(self.trim.x, self.trim.u, self.model.zero_disturbance())[1]).ravel()
+        from .still_air import still_air_outputs
+
+        y = still_air_outputs(self.model, self.trim.x, self.trim.u)
         return dict(zip(self.model.outputs.names, map(float, y)))
 
 
@@ -40,7 +42,9 @@ def trim_integral(model: IntegralModel, maneuver: str = "level", gamma: float = 
     (:mod:`.flight_point`); only the Mach number is the build's."""
     V = model.speed if speed is None else float(speed)
     h = model.altitude if altitude is None else float(altitude)
-    tr = trim(model.equilibrium_view(), V, h, maneuver, gamma, load_factor, **kw)
+    from .still_air import StillAirView
+
+    tr = trim(StillAirView(model), V, h, maneuver, gamma, load_factor, **kw)
     tr.x = model.full_state(tr.x)
     return IntegralTrim(tr, model)
 
@@ -81,20 +85,67 @@ def classify_by_continuation(A: np.ndarray, model: IntegralModel, speed: float) 
     return out
 
 
-def linearise_integral(point: IntegralTrim, name: str | None = None, route: str = "jacobian") -> LinearModel:
-    """Exact linearisation of the integral model at a trim point (named ``control.StateSpace``).
+class IntegralLinearModel(LinearModel):
+    """:class:`~symaero.flight.trim.LinearModel` of the integral model whose ``control.StateSpace``
+    is made on first access of :attr:`system` (python-control takes about a second to import;
+    ``symaero linearise`` writes the matrices without it). ``A B C D``, ``state_names``,
+    ``input_names``, ``output_names``: the named system as arrays; ``B_w``, ``D_w``,
+    ``disturbance_names``: the disturbance inputs (:func:`disturbance_jacobians`)."""
 
-    ``route = "jacobian"`` only: the symbolic routes of 3.5/3.6 are for the rigid equations of
-    motion and are checked against this one in :mod:`symaero.flight` (tests).
+    def __init__(self, A, B, C, D, state_names, input_names, output_names, name, modes, trim) -> None:
+        self.A, self.B, self.C, self.D = A, B, C, D
+        self.state_names, self.input_names, self.output_names = list(state_names), list(input_names), list(output_names)
+        self.name = name
+        self._system = None
+        self.modes, self.trim = modes, trim
+
+    @property
+    def system(self):
+        if self._system is None:
+            import control
+
+            self._system = control.ss(self.A, self.B, self.C, self.D, states=self.state_names,
+                                      inputs=self.input_names, outputs=self.output_names, name=self.name)
+        return self._system
+
+    @system.setter
+    def system(self, value) -> None:
+        self._system = value
+
+
+def linearise_integral(point: IntegralTrim, name: str | None = None, route: str = "jacobian") -> IntegralLinearModel:
+    """Exact linearisation of the integral model at a trim point (named state space, classified modes).
+
+    States: the model's; inputs: controls then thrusts; outputs: the 12 rigid states, then the
+    model's outputs. ``route = "jacobian"`` only: the symbolic routes of 3.5/3.6 are for the rigid
+    equations of motion and are checked against this one in :mod:`symaero.flight` (tests). The
+    jacobians, with respect to the disturbance inputs too, come from the chain rule of
+    :mod:`.chain_jacobians` (exact; the same as AD of the whole graph).
     """
     if route != "jacobian":
         raise ValueError("the integral model is linearised by its exact jacobian (route 'jacobian')")
+    from .chain_jacobians import model_jacobians
+
     m = point.model
-    lin = linearise(m, point.trim, name=name or m.model.name, route="jacobian")
-    lin.modes = classify_by_continuation(np.asarray(lin.system.A), m, point.trim.speed)
-    lin.B_w, lin.D_w = disturbance_jacobians(point)
+    J = model_jacobians(m, point.trim.x, point.trim.u)
+    A, B, C, D, B_w, D_w = _with_rigid_outputs(m, J)
+    lin = IntegralLinearModel(A, B, C, D, m.state.names, m.input_names,
+                              list(RIGID_STATE.names) + list(m.outputs.names), name or m.model.name,
+                              classify_by_continuation(A, m, point.trim.speed), point.trim)
+    lin.B_w, lin.D_w = B_w, D_w
     lin.disturbance_names = list(m.disturbance.names)
     return lin
+
+
+def _with_rigid_outputs(m: IntegralModel, J) -> tuple[np.ndarray, ...]:
+    """``A B C D B_w D_w`` of the outputs ``{x_rigid; y}`` (the rigid states lead the outputs)."""
+    nr = RIGID_STATE.size
+    sel = np.zeros((nr, m.state.size))
+    sel[np.arange(nr), [m.state.index(k) for k in RIGID_STATE.names]] = 1.0
+    C = np.vstack([sel, J.Cx])
+    D = np.vstack([np.zeros((nr, m.inputs.size)), J.Du])
+    D_w = np.vstack([np.zeros((nr, m.disturbance.size)), J.Dw])
+    return J.A, J.B, C, D, J.Bw, D_w
 
 
 def parameter_jacobians(point: IntegralTrim) -> tuple[np.ndarray, np.ndarray]:
@@ -117,11 +168,8 @@ def disturbance_jacobians(point: IntegralTrim) -> tuple[np.ndarray, np.ndarray]:
     :func:`linearise_integral`'s outputs (the 12 rigid states, then the model's outputs). A uniform
     vertical gust ``w_g(t)`` enters panel ``j`` as ``n_z,j w_g(t - tau_j)``, ``tau_j = (x_j - x_min)/V``
     (:mod:`.matched_filter`)."""
-    import casadi as ca
+    from .chain_jacobians import model_jacobians
 
     m = point.model
-    w = ca.MX.sym("w", m.disturbance.size)
-    xdot, y = m.function(point.trim.x, point.trim.u, w)
-    J = ca.Function("Jw", [w], [ca.jacobian(xdot, w), ca.jacobian(y, w)])
-    Bw, Dy = (np.asarray(v) for v in J(m.zero_disturbance()))
-    return Bw, np.vstack([np.zeros((RIGID_STATE.size, Bw.shape[1])), Dy])
+    J = model_jacobians(m, point.trim.x, point.trim.u)
+    return J.Bw, np.vstack([np.zeros((RIGID_STATE.size, m.disturbance.size)), J.Dw])

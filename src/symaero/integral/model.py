@@ -546,14 +546,29 @@ class IntegralModel:
         self.core, self.core_lag = core, core_lag
         self.jacobians = jacobians if isinstance(jacobians, LazyJacobians) else LazyJacobians(jacobians)
         self.jacobians.builders.setdefault("linearisation", self._linearisation_from_core)
-        x = ca.MX.sym("x", self.state.size)
-        u = ca.MX.sym("u", self.inputs.size)
-        w = ca.MX.sym("w", self.disturbance.size)
-        p = ca.MX.sym("p", self.parameters.size)
-        out = core(x, u, w, p)
-        self.parametric = ca.Function("integral_model_p", [x, u, w, p], [out[0], out[1]], ["x", "u", "w", "p"], ["xdot", "y"])
-        out0 = core(x, u, w, ca.DM(self.parameter_defaults))
-        self.function = ca.Function("integral_model", [x, u, w], [out0[0], out0[1]], ["x", "u", "w"], ["xdot", "y"])
+        self._derived = None  # function and parametric, made on first use (a cached core loads then)
+
+    def _derived_functions(self) -> tuple[ca.Function, ca.Function]:
+        if self._derived is None:
+            x = ca.MX.sym("x", self.state.size)
+            u = ca.MX.sym("u", self.inputs.size)
+            w = ca.MX.sym("w", self.disturbance.size)
+            p = ca.MX.sym("p", self.parameters.size)
+            out = self.core(x, u, w, p)
+            out0 = self.core(x, u, w, ca.DM(self.parameter_defaults))
+            self._derived = (ca.Function("integral_model_p", [x, u, w, p], [out[0], out[1]], ["x", "u", "w", "p"], ["xdot", "y"]),
+                             ca.Function("integral_model", [x, u, w], [out0[0], out0[1]], ["x", "u", "w"], ["xdot", "y"]))
+        return self._derived
+
+    @property
+    def parametric(self) -> ca.Function:
+        """``(x, u, w, p) -> (xdot, y)`` (a call of :attr:`core`)."""
+        return self._derived_functions()[0]
+
+    @property
+    def function(self) -> ca.Function:
+        """``(x, u, w) -> (xdot, y)``: :attr:`parametric` at :attr:`parameter_defaults`."""
+        return self._derived_functions()[1]
 
     def linearisation_jacobians(self, x: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, ...]:
         """``A, B, C, D, Lx, Lu`` of :func:`symaero.flight.trim.linearise` at ``(x, u)`` in still
