@@ -82,6 +82,8 @@ from ..choices import INCREMENTAL_MODELS, INTEGRATIONS  # noqa: E402  (one list,
 
 #: outputs of the core graph :attr:`IntegralModel.core` (``L_g``: nodal loads of the force summation)
 CORE_OUTPUTS = ("xdot", "y", "F_aero", "M_aero", "F_total", "M_total", "rho", "etadd", "L_g")
+#: outputs of the partitioned graph :attr:`IntegralModel.core_lag` (``xdot``: the rigid and elastic rows)
+LAG_OUTPUTS = ("xdot", "y", "etadd", "y_other", "L_g")
 
 
 class LazyJacobians(dict):
@@ -508,8 +510,8 @@ class IntegralModel:
         xs = ca.MX.sym("x_s", nS)
         L = ca.MX.sym("L", self.Phi_R.shape[0])
         el = self._equations(ca.vertcat(xs, ca.DM.zeros(nA)), u, ca.DM(self.zero_disturbance()), 0, lag_loads=L, p=p)
-        core_lag = ca.Function("integral_core_lag", [xs, u, L, p], [el["xdot"][:nS], el["y"], el["etadd"]],
-                               ["x_s", "u", "L", "p"], ["xs_dot", "y", "etadd"])
+        core_lag = ca.Function("integral_core_lag", [xs, u, L, p], [el["xdot"][:nS], el["y"], el["etadd"], el["y_other"],
+                                                                   el["L_g"]], ["x_s", "u", "L", "p"], list(LAG_OUTPUTS))
         # the jacobians the analyses need, by AD of the inline graph (through a call of a saved
         # Function, AD is several times slower): the partitioned part now, the linearisation in
         # still air when first needed (LazyJacobians)
@@ -585,9 +587,10 @@ class IntegralModel:
 
     def lag_equations(self, xs, u, L, p=None) -> dict:
         """``xdot`` (rigid and elastic rows), ``y`` and ``etadd`` of the partitioned form: the lag
-        and gust loads per q at the state's speed are the input ``L`` (a call of :attr:`core_lag`)."""
+        and gust loads per q at the state's speed are the input ``L`` (a call of :attr:`core_lag`); also
+        ``y_other`` (``y`` without the station rows) and ``L_g`` (nodal loads, station rows = ``S_mon L_g``)."""
         pv = ca.DM(self.parameter_defaults) if p is None else p
-        return dict(zip(("xdot", "y", "etadd"), self.core_lag(xs, u, L, pv)))
+        return dict(zip(LAG_OUTPUTS, self.core_lag(xs, u, L, pv)))
 
     @property
     def input_names(self) -> list[str]:

@@ -113,8 +113,9 @@ class SweepModel:
     """The integral model of a :class:`SweepConfig`, built and trimmed once (module docstring)."""
 
     def __init__(self, config: SweepConfig, progress=None) -> None:
+        from ..integral.cache import build_or_load
         from ..integral.linearise import trim_integral
-        from ..integral.model import IntegralModel, IntegralOptions
+        from ..integral.model import IntegralOptions
         from ..integral.partitioned import PartitionedModel
         from ..model import load_model
 
@@ -123,7 +124,7 @@ class SweepModel:
         self.model_def = md = load_model(config.model)
         speed = md.flight.speed if config.speed is None else config.speed
         opts = IntegralOptions.from_model(md, incremental_model=config.incremental_model, **dict(config.options))
-        self.im = m = IntegralModel(md, speed, config.altitude, opts, progress=progress)
+        self.im = m = build_or_load(md, speed, config.altitude, opts, progress=progress)  # one build per worker
         self.point = trim_integral(m)
         self.pm = pm = PartitionedModel.of(m)
         self.speed = float(self.point.trim.speed)
@@ -155,7 +156,7 @@ class SweepModel:
         # outputs of many samples: the graph without the station block, then S_mon L_g as one
         # product (the station block is most of the output graph's cost)
         xs_, u_, L_ = ca.MX.sym("x_s", pm.nS), ca.MX.sym("u", m.inputs.size), ca.MX.sym("L", pm.Phi.shape[0])
-        ex = m._equations(ca.vertcat(xs_, ca.DM.zeros(pm.nA)), u_, ca.DM(m.zero_disturbance()), 0, lag_loads=L_)
+        ex = m.lag_equations(xs_, u_, L_)
         self._f_out = ca.Function("outputs", [xs_, u_, L_], [ex["y_other"], ex["L_g"]])
         mon = set(station_rows := [i for i, n in enumerate(self.output_names)
                                    if any(n.startswith(st.name + "_") for st in m.stations)])
