@@ -83,7 +83,7 @@ def test_key_follows_referenced_files(tmp_path, folder, models_dir):
 def test_corrupt_or_stale_entries_are_rebuilt(folder, model, damage):
     a = cache.build_or_load(model, 100.0, 0.0)
     entry = next(folder.iterdir())
-    target = entry / "core.casadi"
+    target = entry / f"core{cache.GRAPH}"
     if damage == "truncate":
         target.write_bytes(target.read_bytes()[:1000])
     elif damage == "manifest":

@@ -4,15 +4,23 @@
 at a reference flight point, from the cache when an entry with the same key exists and checks,
 else built (and saved). An entry is a folder ``<SYMAERO_CACHE>/<key>/`` with
 
-* ``core.casadi``, ``core_lag.casadi``: the two core graphs (``Function.save``; the model's
-  ``function``, ``parametric`` and the partitioned integrator's functions are derived from them);
-* ``jac_linearisation.casadi``, ``jac_lag.casadi``: the jacobians of the linearisation and of the
-  partitioned integrator's W matrix (AD of the inline graph at build time: through a loaded
-  Function AD is several times slower);
-* ``constants.npz``: the numpy constants the graph-free code needs (the RFA matrices of the lag
-  system, the modes, the wake-reduction record);
+* ``core.casadi.gz``, ``core_lag.casadi.gz``: the whole graph and the partitioned graph (lag and
+  gust loads as an input); the model's ``function``, ``parametric`` and the partitioned
+  integrator's functions are derived from them. Graphs are stored as gzip-compressed
+  ``Function.serialize`` text (:func:`save_graph`; ``gunzip`` and ``casadi.Function.deserialize``
+  read one by hand): ``Function.save``'s text is 10-14 times larger and loads slower;
+* ``jac_lag.casadi.gz``: the partitioned integrator's W-matrix jacobian (AD of the inline graph at
+  build time: through a loaded Function AD is several times slower);
+* ``jac_partitioned.casadi.gz`` (added by the first ``linearise``), ``jac_linearisation.casadi.gz``
+  (only if code asks for the whole graph's AD jacobian): jacobians built on first use;
+* ``constants.npz`` (compressed): the numpy constants the graph-free code needs (the RFA matrices
+  of the lag system, the modes, the wake-reduction record);
 * ``meta.json``: names (controls, outputs), versions, the key's ingredients;
 * ``manifest.json``, written last: the key and the SHA-256 of every file.
+
+Graphs are loaded on first use (:class:`LazyFunction`): trim, simulation and linearisation
+of a hit never load the whole graph (:mod:`.still_air`, :mod:`.chain_jacobians`), which only the
+field functions, the one-piece integrators and ``--parameters`` need.
 
 The key is the SHA-256 of: the model file's bytes and those of every file it references
 (``[integral].aero_database``, ``[structure].file`` and any other string of the model that
@@ -24,7 +32,8 @@ symaero never reuses an old build), the numpy, scipy and casadi versions and
 truncated, corrupt, half-written by a killed process) is rebuilt, never trusted. Every file
 is written atomically (:mod:`symaero.outputs`).
 
-The lattice, structure, spline and monitor stations are rebuilt on load (deterministic, 0.1 s);
+The lattice, structure, spline and monitor stations are rebuilt on load (deterministic; 0.3-0.4 s on
+the generic transport, most of it the structure's Guyan reduction);
 the quasi-steady VLM data and the linear UVLM object of a fresh build (``qs``, ``uvlm``) are not
 part of an entry (``None`` on a loaded model): the graphs hold them.
 
@@ -36,11 +45,13 @@ or ``~/.cache/symaero`` on Linux, ``~/Library/Caches/symaero`` on macOS,
 from __future__ import annotations
 
 import dataclasses
+import gzip
 import hashlib
 import json
 import os
 import sys
 import time
+import zlib
 from pathlib import Path
 from typing import Any, Callable
 
@@ -59,11 +70,14 @@ from .model import IntegralModel, IntegralOptions
 #: bump when the entry layout changes
 CACHE_FORMAT = 2
 _JACOBIANS = ("linearisation", "lag", "partitioned")
-_FILES = ("core.casadi", "core_lag.casadi", *(f"jac_{k}.casadi" for k in _JACOBIANS), "constants.npz", "meta.json")
+#: a graph's file: ``Function.serialize`` text, gzip-compressed (``gunzip`` it and give the text to
+#: ``casadi.Function.deserialize``): 10-14 times smaller than ``Function.save``'s file, and faster to load
+GRAPH = ".casadi.gz"
+_FILES = (f"core{GRAPH}", f"core_lag{GRAPH}", *(f"jac_{k}{GRAPH}" for k in _JACOBIANS), "constants.npz", "meta.json")
 #: files an entry may lack: jacobians built on first use (LazyJacobians) are added to the entry
 #: then (the partitioned jacobian of :mod:`.chain_jacobians` by ``linearise``; the whole graph's
 #: linearisation jacobian only by code that asks for it)
-_OPTIONAL = ("jac_linearisation.casadi", "jac_partitioned.casadi")
+_OPTIONAL = (f"jac_linearisation{GRAPH}", f"jac_partitioned{GRAPH}")
 _RFA_FIELDS = ("R", "E1", "E2", "A0", "A1", "A2", "D", "E1G", "E2G", "A0G", "A1G")
 
 
@@ -166,11 +180,11 @@ def save_entry(im: IntegralModel, folder: Path, key: str, ingredients: dict) -> 
     man = folder / "manifest.json"
     if man.exists():
         man.unlink()  # an entry being rewritten is invalid until its new manifest exists
-    write_atomic(folder / "core.casadi", im.core.save)
-    write_atomic(folder / "core_lag.casadi", im.core_lag.save)
+    save_graph(folder / f"core{GRAPH}", im.core)
+    save_graph(folder / f"core_lag{GRAPH}", im.core_lag)
     for k in _JACOBIANS:
         if k in im.jacobians:  # built (the linearisation jacobian only once a command needed it)
-            write_atomic(folder / f"jac_{k}.casadi", im.jacobians[k].save)
+            save_graph(folder / f"jac_{k}{GRAPH}", im.jacobians[k])
     arrays: dict[str, np.ndarray] = {}
     rf = im.rfa
     for f in _RFA_FIELDS:
@@ -207,10 +221,21 @@ def add_jacobian(folder: Path, key: str, name: str, f: ca.Function) -> None:
     try:
         if not _check_entry(folder, key):
             return
-        write_atomic(folder / f"jac_{name}.casadi", f.save)
+        save_graph(folder / f"jac_{name}{GRAPH}", f)
         _write_manifest(folder, key)
     except OSError:
         pass
+
+
+def save_graph(path: Path, f) -> None:
+    """Write a graph as gzip-compressed ``Function.serialize`` text (:data:`GRAPH`), atomically."""
+    data = gzip.compress(f.serialize().encode(), compresslevel=1, mtime=0)
+    write_atomic(path, lambda tmp: Path(tmp).write_bytes(data))
+
+
+def load_graph(path: Path) -> ca.Function:
+    """The graph of a :func:`save_graph` file."""
+    return ca.Function.deserialize(zlib.decompress(Path(path).read_bytes(), 31).decode())
 
 
 def _check_entry(folder: Path, key: str) -> bool:
@@ -260,9 +285,9 @@ def load_entry(folder: Path, model: Model, speed: float, altitude: float, option
     im._build_layouts(meta["control_names"], meta["output_names"])
     if im.nA != int(meta["nA"]):
         raise ValueError("cache entry: lag-state count differs")
-    im._set_functions(LazyFunction(folder / "core.casadi"), LazyFunction(folder / "core_lag.casadi"),
-                      {k: LazyFunction(folder / f"jac_{k}.casadi") for k in _JACOBIANS
-                       if (folder / f"jac_{k}.casadi").exists()})
+    im._set_functions(LazyFunction(folder / f"core{GRAPH}"), LazyFunction(folder / f"core_lag{GRAPH}"),
+                      {k: LazyFunction(folder / f"jac_{k}{GRAPH}") for k in _JACOBIANS
+                       if (folder / f"jac_{k}{GRAPH}").exists()})
     im.cache_entry = folder
     return im
 
@@ -278,7 +303,7 @@ class LazyFunction:
     @property
     def function(self) -> ca.Function:
         if self._f is None:
-            self._f = ca.Function.load(str(self.path))
+            self._f = load_graph(self.path)
         return self._f
 
     def __call__(self, *args):

@@ -303,7 +303,8 @@ class WSolver:
         Ju[:, nS:] /= sr
         if pm.R_dense is not None:
             lu = sla.lu_factor(np.eye(nA) - gh * sr * pm.R_dense)
-            self._base = lambda b: sla.lu_solve(lu, b)
+            getrs = sla.lapack.dgetrs  # (what lu_solve calls, without its checks: ~0.1 ms a stage)
+            self._base = lambda b: getrs(lu[0], lu[1], b)[0]
         else:
             M = sp.csr_matrix(sp.identity(nA) - gh * sr * pm.R_T)
             C = M.tocoo()

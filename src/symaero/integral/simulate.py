@@ -326,6 +326,25 @@ def w_step(tab: WTableau, rhs, solve, x: tuple, f0: tuple, h: float) -> tuple:
     return tuple(xb + sum(tab.m[j] * U[j][b] for j in range(s)) for b, xb in enumerate(x))
 
 
+def _buffered(f: ca.Function):
+    """``f(x_s, t)`` evaluated in preallocated buffers (a call with numpy arguments costs ~0.1 ms
+    more; the field forcing is evaluated at every stage); returns copies of the outputs."""
+    io = [np.zeros(f.nnz_in(k)) for k in range(f.n_in())] + [np.zeros(f.nnz_out(k)) for k in range(f.n_out())]
+    buf, ev = f.buffer()
+    for k in range(f.n_in() + f.n_out()):
+        (buf.set_arg if k < f.n_in() else buf.set_res)(k if k < f.n_in() else k - f.n_in(), memoryview(io[k]))
+    n_in = f.n_in()
+
+    def call(xs, t):
+        io[0][:] = xs
+        io[1][:] = t
+        ev()
+        _ = buf  # the buffer lives as long as this closure
+        return tuple(v.copy() for v in io[n_in:])
+
+    return call
+
+
 def integrate_partitioned(pm: PartitionedModel, tableau: WTableau, x0: np.ndarray, u_ref: np.ndarray,
                           t_out: np.ndarray, h, inputs, gust_rate=None, progress=None,
                           check=None, field_forcing=None, controller=None) -> tuple[np.ndarray, np.ndarray]:
@@ -345,6 +364,8 @@ def integrate_partitioned(pm: PartitionedModel, tableau: WTableau, x0: np.ndarra
     """
     nS = pm.nS
     tab = tableau
+    if isinstance(field_forcing, ca.Function):
+        field_forcing = _buffered(field_forcing)
     if np.ndim(h) == 0:
         nsteps = int(np.ceil(t_out[-1] / h - 1e-9))
         hs = np.full(nsteps, float(h))
