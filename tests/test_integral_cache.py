@@ -132,3 +132,96 @@ def test_cli_cache_hit_and_no_cache(folder):
     assert len(list(folder.iterdir())) == 1
     code, _, err = run_cli("trim", *QUICK, "--param", "bogus=1")
     assert code == 2 and "--param" in err
+
+
+# -- what a hit loads, and the graph-light forms it uses (issue 14: hits under 3 s) --------------
+@pytest.mark.parametrize("overrides", [{}, {"structure": "rigid"}, {"structure": "quasi-flexible"}])
+def test_chain_jacobians_equal_the_whole_graphs_AD(model, overrides):
+    """:mod:`.chain_jacobians` (partitioned graph's jacobian chained with the RFA matrices and
+    the speed scaling) equals AD of the whole graph, off trim: lag states and gusts nonzero, the
+    speed 5 % off the build's (the ds/dV_B terms). Tolerance: round-off of the reordered sums."""
+    import casadi as ca
+
+    from symaero.integral.chain_jacobians import model_jacobians
+
+    m = cache.build_or_load(model, 100.0, 0.0, IntegralOptions.from_model(model, **overrides))
+    tr = trim_integral(m, speed=105.0)
+    rng = np.random.default_rng(1)
+    x = np.asarray(tr.trim.x, float).copy()
+    nS = m.state.size - m.nA
+    x[nS:] = 1e-2 * rng.standard_normal(m.nA)
+    x[:nS] += 1e-3 * rng.standard_normal(nS) * np.maximum(1.0, np.abs(x[:nS]))
+    w = 0.3 * rng.standard_normal(m.disturbance.size)
+    J = model_jacobians(m, x, tr.trim.u, w)
+    xs, us, ws = ca.MX.sym("x", m.state.size), ca.MX.sym("u", m.inputs.size), ca.MX.sym("w", m.disturbance.size)
+    xd, y = m.function(xs, us, ws)
+    ref = ca.Function("J", [xs, us, ws], [ca.jacobian(xd, xs), ca.jacobian(xd, us), ca.jacobian(xd, ws),
+                                          ca.jacobian(y, xs), ca.jacobian(y, us), ca.jacobian(y, ws)])
+    for got, want in zip((J.A, J.B, J.Bw, J.Cx, J.Du, J.Dw), ref(x, tr.trim.u, w)):
+        want = np.asarray(want)
+        assert got.shape == want.shape
+        assert np.abs(got - want).max() <= 1e-11 * np.abs(want).max()
+
+
+def test_still_air_view_equals_the_whole_graph(model):
+    """The trim's expressions from the partitioned graph with ``L = 0`` (:mod:`.still_air`) are the
+    whole graph's at zero lag states in still air (identity: the terms L stands for vanish)."""
+    import casadi as ca
+
+    from symaero.integral.model import EquilibriumView
+    from symaero.integral.still_air import StillAirView, still_air_outputs
+
+    m = cache.build_or_load(model, 100.0, 0.0)
+    tr = trim_integral(m, speed=95.0)
+    rng = np.random.default_rng(2)
+    xs = np.asarray(tr.trim.x[: m.state.size - m.nA], float) * (1 + 1e-2 * rng.standard_normal(m.state.size - m.nA))
+    keys = ("xdot", "F_total", "M_total", "F_aero", "rho")
+    vals = []
+    for view in (StillAirView(m), EquilibriumView(m)):
+        x, c, T, ex = view.symbolic()
+        f = ca.Function("f", [x, c, T], [ex[k] for k in keys])
+        nc = len(m.control_names)
+        vals.append([np.asarray(v) for v in f(xs, tr.trim.u[:nc], tr.trim.u[nc:])])
+    for a, b in zip(*vals):
+        assert np.abs(a - b).max() <= 1e-12 * max(np.abs(b).max(), 1e-300)
+    y_whole = np.asarray(m.function(tr.trim.x, tr.trim.u, m.zero_disturbance())[1]).ravel()
+    assert np.abs(still_air_outputs(m, tr.trim.x, tr.trim.u) - y_whole).max() <= 1e-12 * np.abs(y_whole).max()
+
+
+def test_a_hit_loads_only_what_it_needs(folder, model):
+    """trim, linearise and simulate of a hit never load the whole graph; linearise adds the small
+    partitioned jacobian to the entry (not the whole graph's), and the next hit gives the same
+    linear model bit for bit."""
+    cache.build_or_load(model, 100.0, 0.0)
+    b = cache.build_or_load(model, 100.0, 0.0)
+    assert b.cache_status == "hit"
+    tb = trim_integral(b)
+    lb = linearise_integral(tb)
+    simulate(tb, "gust-1cos", 0.2, 0.02)
+    assert isinstance(b.core, cache.LazyFunction) and b.core._f is None
+    entry = next(folder.iterdir())
+    names = {p.name for p in entry.iterdir()}
+    assert f"jac_partitioned{cache.GRAPH}" in names and f"jac_linearisation{cache.GRAPH}" not in names
+    c = cache.build_or_load(model, 100.0, 0.0)
+    assert c.cache_status == "hit" and "partitioned" in c.jacobians
+    lc = linearise_integral(trim_integral(c))
+    for M in ("A", "B", "C", "D", "B_w", "D_w"):
+        assert np.array_equal(getattr(lb, M), getattr(lc, M))
+    assert np.array_equal(lb.system.A, lc.A)  # the python-control system, made on first access
+
+
+def test_sweep_model_from_the_cache(folder, tmp_path):
+    """The envelope sweep builds through the cache (one build per worker): a second SweepModel of
+    the same configuration is a hit and runs a case to the same numbers bit for bit."""
+    from toml_writer import dumps
+
+    from symaero.loads import EncounterCase
+    from symaero.loads.sweep import SweepConfig, SweepModel
+
+    p = tmp_path / "coarse_transport.toml"
+    p.write_text(dumps(coarse_transport(n_chord=(3, 2, 2))))
+    cfg = SweepConfig(str(p), duration=1.0)
+    a, b = SweepModel(cfg), SweepModel(cfg)
+    assert (a.im.cache_status, b.im.cache_status) == ("miss", "hit")
+    ra, rb = a.run(EncounterCase(90.0)), b.run(EncounterCase(90.0))
+    assert ra.names == rb.names and np.array_equal(ra.Y, rb.Y)
