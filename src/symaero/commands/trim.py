@@ -36,6 +36,14 @@ def validity_warnings(point) -> list[str]:
     out: list[str] = []
     db = getattr(getattr(m, "qs", None), "database", None)
     breaks = [] if db is None else [math.degrees(float(b)) for b in db.alpha_breaks]
+    if db is None and getattr(m, "qs", None) is None and getattr(getattr(m, "options", None), "aero_database", ""):
+        # a model from the build cache keeps no quasi-steady object: the breaks from the database
+        # file itself (its hash is part of the cache key)
+        import numpy as np
+
+        with np.load(m.options.aero_database, allow_pickle=False) as z:
+            breaks = [math.degrees(float(b)) for b in np.atleast_1d(z["alpha_breaks"])]
+        db = True
     if db is not None and breaks:
         if alpha > breaks[0]:
             out.append(f"alpha {alpha:.2f} deg is beyond the aero database's stall onset alpha_1 = {breaks[0]:.2f} deg"
