@@ -135,7 +135,7 @@ def test_cli_cache_hit_and_no_cache(folder):
 
 
 # -- what a hit loads, and the graph-light forms it uses (issue 14: hits under 3 s) --------------
-@pytest.mark.parametrize("overrides", [{}, {"structure": "rigid"}, {"structure": "quasi-flexible"}])
+@pytest.mark.parametrize("overrides", [{}, {"structure": "rigid"}, {"structure": "quasi-flexible"}, {"bodies": True}])
 def test_chain_jacobians_equal_the_whole_graphs_AD(model, overrides):
     """:mod:`.chain_jacobians` (partitioned graph's jacobian chained with the RFA matrices and
     the speed scaling) equals AD of the whole graph, off trim: lag states and gusts nonzero, the
