@@ -189,9 +189,9 @@ def test_still_air_view_equals_the_whole_graph(model):
 
 
 def test_a_hit_loads_only_what_it_needs(folder, model):
-    """trim, linearise and simulate of a hit never load the whole graph; linearise adds the small
-    partitioned jacobian to the entry (not the whole graph's), and the next hit gives the same
-    linear model bit for bit."""
+    """trim, linearise and simulate of a hit never load the whole graph; linearise adds nothing
+    to the entry (the chain rule needs no stored jacobian), and the next hit gives the same linear
+    model bit for bit."""
     cache.build_or_load(model, 100.0, 0.0)
     b = cache.build_or_load(model, 100.0, 0.0)
     assert b.cache_status == "hit"
@@ -200,10 +200,9 @@ def test_a_hit_loads_only_what_it_needs(folder, model):
     simulate(tb, "gust-1cos", 0.2, 0.02)
     assert isinstance(b.core, cache.LazyFunction) and b.core._f is None
     entry = next(folder.iterdir())
-    names = {p.name for p in entry.iterdir()}
-    assert f"jac_partitioned{cache.GRAPH}" in names and f"jac_linearisation{cache.GRAPH}" not in names
+    assert {p.name for p in entry.iterdir()} == {*cache._FILES, "manifest.json"} - set(cache._OPTIONAL)
     c = cache.build_or_load(model, 100.0, 0.0)
-    assert c.cache_status == "hit" and "partitioned" in c.jacobians
+    assert c.cache_status == "hit"
     lc = linearise_integral(trim_integral(c))
     for M in ("A", "B", "C", "D", "B_w", "D_w"):
         assert np.array_equal(getattr(lb, M), getattr(lc, M))

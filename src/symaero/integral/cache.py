@@ -11,8 +11,9 @@ else built (and saved). An entry is a folder ``<SYMAERO_CACHE>/<key>/`` with
   read one by hand): ``Function.save``'s text is 10-14 times larger and loads slower;
 * ``jac_lag.casadi.gz``: the partitioned integrator's W-matrix jacobian (AD of the inline graph at
   build time: through a loaded Function AD is several times slower);
-* ``jac_partitioned.casadi.gz`` (added by the first ``linearise``), ``jac_linearisation.casadi.gz``
-  (only if code asks for the whole graph's AD jacobian): jacobians built on first use;
+* ``jac_linearisation.casadi.gz``: the whole graph's AD linearisation jacobian, added only if code
+  asks for it (:meth:`~.model.IntegralModel.linearisation_jacobians`; ``symaero linearise`` uses the
+  chain rule of :mod:`.chain_jacobians` instead, which stores nothing);
 * ``constants.npz`` (compressed): the numpy constants the graph-free code needs (the RFA matrices
   of the lag system, the modes, the wake-reduction record);
 * ``meta.json``: names (controls, outputs), versions, the key's ingredients;
@@ -69,15 +70,14 @@ from .model import IntegralModel, IntegralOptions
 
 #: bump when the entry layout changes
 CACHE_FORMAT = 2
-_JACOBIANS = ("linearisation", "lag", "partitioned")
+_JACOBIANS = ("linearisation", "lag")
 #: a graph's file: ``Function.serialize`` text, gzip-compressed (``gunzip`` it and give the text to
 #: ``casadi.Function.deserialize``): 10-14 times smaller than ``Function.save``'s file, and faster to load
 GRAPH = ".casadi.gz"
 _FILES = (f"core{GRAPH}", f"core_lag{GRAPH}", *(f"jac_{k}{GRAPH}" for k in _JACOBIANS), "constants.npz", "meta.json")
-#: files an entry may lack: jacobians built on first use (LazyJacobians) are added to the entry
-#: then (the partitioned jacobian of :mod:`.chain_jacobians` by ``linearise``; the whole graph's
-#: linearisation jacobian only by code that asks for it)
-_OPTIONAL = (f"jac_linearisation{GRAPH}", f"jac_partitioned{GRAPH}")
+#: files an entry may lack: the whole graph's AD linearisation jacobian is built on first use
+#: (LazyJacobians) and added then; ``symaero linearise`` does not use it (:mod:`.chain_jacobians`)
+_OPTIONAL = (f"jac_linearisation{GRAPH}",)
 _RFA_FIELDS = ("R", "E1", "E2", "A0", "A1", "A2", "D", "E1G", "E2G", "A0G", "A1G")
 
 

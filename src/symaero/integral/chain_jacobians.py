@@ -18,14 +18,19 @@ with these constant matrices:
 ``d x_A' = s R dx_A + s E1 detadot + E2 d etaddot + E1G dw_n_dot + (R x_A + E1 etadot) ds``.
 
 This is the same derivative as automatic differentiation of the whole graph (tests: equal to
-the AD jacobian to round-off and to central differences), at a fraction of the cost: the AD
-jacobian of the generic transport's whole graph is a 130 MB Function that takes 1.6 s to
-evaluate, and the disturbance jacobian by AD another 8 s; ``J_g`` is built once (about 1 s of
-AD, kept in the build cache as ``jac_partitioned.casadi``) and evaluates in 0.2 s.
+the AD jacobian to round-off, off trim too), at a fraction of the cost. ``J_g`` is formed at run
+time by forward sweeps of the partitioned graph inlined (:data:`DIRECTIONS` seeds a sweep; about
+30 sweeps on the generic transport, 0.4 s in all, bit for bit the AD jacobian Function's values),
+so nothing is stored: a stored jacobian Function is large (MX AD builds one sub-graph per
+direction: 66 MB of serialised text for ``J_g``, 89-130 MB for the whole graph's linearisation
+jacobian) and takes longer to load than these sweeps take. On the generic transport the whole
+graph's AD linearisation cost 1.6 s to evaluate plus 1 s to load, and the disturbance jacobian by
+AD another 8 s.
 """
 
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass
 
 import casadi as ca
@@ -33,34 +38,43 @@ import numpy as np
 import scipy.sparse as sp
 
 from . import flight_point as fp
-from .model import IntegralModel
+from .model import LAG_OUTPUTS, IntegralModel
 
-#: name of the partitioned graph's jacobian in :attr:`IntegralModel.jacobians` (and of its file
-#: ``jac_partitioned.casadi`` in a cache entry)
-JACOBIAN = "partitioned"
+#: forward directions per sweep of :func:`partitioned_jacobian` (16-64 cost the same to within 10 %)
+DIRECTIONS = 32
 
-
-def partitioned_jacobian(model: IntegralModel) -> ca.Function:
-    """``(x_s, u, L, p) -> (J_xs, J_u, J_L)``: the jacobians of ``{x_s'; y; etaddot}`` of
-    :attr:`~.model.IntegralModel.core_lag` with respect to ``x_s``, ``u`` and ``L`` (AD of the
-    saved graph; built on first use and kept in the model's jacobians and its cache entry)."""
-    jac = model.jacobians
-    if JACOBIAN not in jac and JACOBIAN not in jac.builders:
-        jac.builders[JACOBIAN] = lambda: _build_partitioned_jacobian(model)
-    return jac[JACOBIAN]
+_SWEEPS: "weakref.WeakKeyDictionary[IntegralModel, tuple]" = weakref.WeakKeyDictionary()
 
 
-def _build_partitioned_jacobian(m: IntegralModel) -> ca.Function:
-    nS = m.state.size - m.nA
-    xs = ca.MX.sym("x_s", nS)
-    u = ca.MX.sym("u", m.inputs.size)
-    L = ca.MX.sym("L", m.Phi_R.shape[0])
-    p = ca.MX.sym("p", m.parameters.size)
-    ex = m.lag_equations(xs, u, L, p)
-    g = ca.vertcat(ex["xdot"], ex["y"], ex["etadd"])
-    return ca.Function("integral_jacobian_partitioned", [xs, u, L, p],
-                       [ca.jacobian(g, xs), ca.jacobian(g, u), ca.jacobian(g, L)],
-                       ["x_s", "u", "L", "p"], ["J_xs", "J_u", "J_L"])
+def partitioned_jacobian(model: IntegralModel, xs: np.ndarray, u: np.ndarray, L: np.ndarray,
+                         p: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(J_xs, J_u, J_L)``: the jacobians of ``{x_s'; y; etaddot}`` of
+    :attr:`~.model.IntegralModel.core_lag` with respect to ``x_s``, ``u`` and ``L`` at a point, by
+    forward sweeps of the inlined graph with unit seeds (exact; the sweep Function is made once
+    per model, 0.1 s)."""
+    m = model
+    if m not in _SWEEPS:
+        nS = m.state.size - m.nA
+        xs_, u_ = ca.MX.sym("x_s", nS), ca.MX.sym("u", m.inputs.size)
+        L_, p_ = ca.MX.sym("L", m.Phi_R.shape[0]), ca.MX.sym("p", m.parameters.size)
+        ex = dict(zip(LAG_OUTPUTS, m.core_lag.call([xs_, u_, L_, p_], True)))  # inlined: y_other, L_g pruned
+        g = ca.Function("partitioned_g", [xs_, u_, L_, p_], [ex["xdot"], ex["y"], ex["etadd"]])
+        _SWEEPS[m] = (g, g.forward(DIRECTIONS))
+    g, F = _SWEEPS[m]
+    args = [np.asarray(v, float).ravel() for v in (xs, u, L, p)]
+    nominal = g(*args)
+    sizes = [a.size for a in args[:3]]
+    n = sum(sizes)
+    cols = []
+    for c0 in range(0, n, DIRECTIONS):
+        k = min(DIRECTIONS, n - c0)
+        S = np.zeros((n, DIRECTIONS))
+        S[c0 + np.arange(k), np.arange(k)] = 1.0
+        seeds = np.split(S, np.cumsum(sizes)[:-1]) + [np.zeros((args[3].size, DIRECTIONS))]
+        r = F(*args, *nominal, *seeds)
+        cols.append(np.vstack([np.asarray(r[i]) for i in range(3)])[:, :k])
+    J = np.hstack(cols)
+    return J[:, :sizes[0]], J[:, sizes[0]:sizes[0] + sizes[1]], J[:, sizes[0] + sizes[1]:]
 
 
 @dataclass
@@ -114,7 +128,7 @@ def model_jacobians(model: IntegralModel, x: np.ndarray, u: np.ndarray, w: np.nd
     if nA:
         L = L + sc("D") * (D @ xA)
         dL_ds = dL_ds + dsc("D") * (D @ xA)
-    Jxs, Ju, JL = (np.asarray(v) for v in partitioned_jacobian(m)(xs, u, L, p))
+    Jxs, Ju, JL = partitioned_jacobian(m, xs, u, L, p)
     ny = m.outputs.size
     # rows of g: x_s' (nS), y (ny), etaddot (the rest)
     Jx = np.zeros((Jxs.shape[0], nx))
@@ -150,4 +164,4 @@ def model_jacobians(model: IntegralModel, x: np.ndarray, u: np.ndarray, w: np.nd
     return ModelJacobians(A, B, Bw, Jx[ry], Ju[ry], Jw[ry])
 
 
-__all__ = ["JACOBIAN", "ModelJacobians", "model_jacobians", "partitioned_jacobian"]
+__all__ = ["DIRECTIONS", "ModelJacobians", "model_jacobians", "partitioned_jacobian"]
