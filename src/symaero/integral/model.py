@@ -91,7 +91,8 @@ class LazyJacobians(dict):
 
     The linearisation jacobian of a model with a long unreduced wake costs tens of seconds of AD
     (the DC3's 2150 lag states: 46 s), and trim and simulation never need it; it is built only
-    when :func:`~symaero.integral.linearise.linearise_integral` first asks. ``on_build(name, f)``
+    when :meth:`IntegralModel.linearisation_jacobians` first asks (``linearise_integral`` uses the
+    chain rule of :mod:`.chain_jacobians` instead). ``on_build(name, f)``
     (the build cache) is told of every graph built here. ``name in jacobians``: already built.
     """
 
