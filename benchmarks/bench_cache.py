@@ -9,6 +9,32 @@ load average (``os.getloadavg``) is printed next to every figure. At the end: th
 entry and their sizes (after a trim and a linearise, the entry holds everything they add).
 
     python benchmarks/bench_cache.py [--repeats N] [--only trim,linearise,...]
+
+Measured (issue 14, 2 cores shared with three other sessions: the load average is given; wall s).
+Before: the branch point 5f9a01d (whole graph loaded eagerly, linearisation by AD of the whole
+graph, ``Function.save`` files); after: this module's branch.
+
+================  ====================  ====================  ==================================
+command           before miss / hit     after miss / hit      (load average)
+================  ====================  ====================  ==================================
+trim              16.9 / 4.3-4.7        10.8 / 1.8-1.9        before 3.3-3.5, after 2.0-2.1
+linearise         34.1 / 22.5-25.3      11.9 / 3.5-3.6        before 3.7-3.9, after 2.0-2.1
+simulate 5 s      18.6 / 9.3-9.5        9.5 / 3.5-3.9         before 4.0-4.1, after 2.0
+envelope setup    10.3 / 9.4 (no cache) 6.5 / 1.8-2.0         before 4.1-4.2, after 2.0
+================  ====================  ====================  ==================================
+
+Hits interleaved (``base``/``new`` alternately, the same moment, load 3.9-4.7): trim 3.5/3.9 ->
+2.1/2.6, linearise 21.7/21.0 -> 4.3/3.3, simulate 9.1/9.3 -> 4.8/6.0. A run at load 3.2-3.4 gave
+trim 1.3-1.8, linearise 2.4-2.9 s. Of a simulate hit (in process, load 4.5): imports 0.8 s,
+loading the entry 0.7 s (0.4 s of it rebuilding the structure), trim 0.5 s, partitioned form
+0.1 s, the 5 s of flight itself 2.5 s (2000 stages of ROS34PW2, ~1 ms each), outputs 0.2 s.
+
+Entry of the generic transport after a trim and a linearise: before 160 MB (core.casadi 48,
+jac_linearisation.casadi 89 - 131 MB when a hit built it through the loaded graph -,
+constants.npz 14.4, jac_lag 4.8, core_lag 4.2); after 23.5 MB (core.casadi.gz 12.4,
+constants.npz 9.2, core_lag 0.95, jac_lag 0.91; linearise adds nothing). DC3 (``models/dc3``,
+all 2150 lag states) after a trim: before 405 MB (core 289, constants 97), after 53.5 MB
+(core 32.2, constants 17.4); DC3 trim hit 23.3 s -> 3.6 s (load 4).
 """
 
 from __future__ import annotations
