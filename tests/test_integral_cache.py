@@ -139,7 +139,8 @@ def test_cli_cache_hit_and_no_cache(folder):
 def test_chain_jacobians_equal_the_whole_graphs_AD(model, overrides):
     """:mod:`.chain_jacobians` (partitioned graph's jacobian chained with the RFA matrices and
     the speed scaling) equals AD of the whole graph, off trim: lag states and gusts nonzero, the
-    speed 5 % off the build's (the ds/dV_B terms). Tolerance: round-off of the reordered sums."""
+    speed 5 % off the build's (the ds/dV_B terms), parameters off their defaults; also with
+    respect to the parameters. Tolerance: round-off of the reordered sums."""
     import casadi as ca
 
     from symaero.integral.chain_jacobians import model_jacobians
@@ -152,12 +153,15 @@ def test_chain_jacobians_equal_the_whole_graphs_AD(model, overrides):
     x[nS:] = 1e-2 * rng.standard_normal(m.nA)
     x[:nS] += 1e-3 * rng.standard_normal(nS) * np.maximum(1.0, np.abs(x[:nS]))
     w = 0.3 * rng.standard_normal(m.disturbance.size)
-    J = model_jacobians(m, x, tr.trim.u, w)
+    p0 = np.asarray(m.parameter_defaults, float) * 1.05 + [2.0, 0.0]  # (dT_isa = 2 K, cd0 + 5 %)
+    J = model_jacobians(m, x, tr.trim.u, w, p0)
     xs, us, ws = ca.MX.sym("x", m.state.size), ca.MX.sym("u", m.inputs.size), ca.MX.sym("w", m.disturbance.size)
-    xd, y = m.function(xs, us, ws)
-    ref = ca.Function("J", [xs, us, ws], [ca.jacobian(xd, xs), ca.jacobian(xd, us), ca.jacobian(xd, ws),
-                                          ca.jacobian(y, xs), ca.jacobian(y, us), ca.jacobian(y, ws)])
-    for got, want in zip((J.A, J.B, J.Bw, J.Cx, J.Du, J.Dw), ref(x, tr.trim.u, w)):
+    ps = ca.MX.sym("p", m.parameters.size)
+    xd, y = m.parametric(xs, us, ws, ps)
+    ref = ca.Function("J", [xs, us, ws, ps], [ca.jacobian(xd, v) for v in (xs, us, ws, ps)]
+                      + [ca.jacobian(y, v) for v in (xs, us, ws, ps)])
+    got_all = (J.A, J.B, J.Bw, J.Bp, J.Cx, J.Du, J.Dw, J.Dp)
+    for got, want in zip(got_all, ref(x, tr.trim.u, w, p0)):
         want = np.asarray(want)
         assert got.shape == want.shape
         assert np.abs(got - want).max() <= 1e-11 * np.abs(want).max()

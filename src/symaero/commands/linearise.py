@@ -69,7 +69,7 @@ def _linearise_one(model, args: argparse.Namespace, point, out: str, case: str) 
                       gust_delays=(xs - xs.min()) / float(point.trim.speed),
                       gust_directions=np.asarray(point.model.surface_normals(), float)[:, 2])
     if args.parameters:
-        Bp, Dp = parameter_jacobians(point)
+        Bp, Dp = (lin.B_p, lin.D_p) if hasattr(lin, "B_p") else parameter_jacobians(point)
         m = point.model
         arrays.update(Bp=Bp, Dp=Dp, parameter_names=np.array(m.parameters.names),
                       parameter_values=np.asarray(m.parameter_defaults, float))

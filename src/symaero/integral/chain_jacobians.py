@@ -47,9 +47,9 @@ _SWEEPS: "weakref.WeakKeyDictionary[IntegralModel, tuple]" = weakref.WeakKeyDict
 
 
 def partitioned_jacobian(model: IntegralModel, xs: np.ndarray, u: np.ndarray, L: np.ndarray,
-                         p: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``(J_xs, J_u, J_L)``: the jacobians of ``{x_s'; y; etaddot}`` of
-    :attr:`~.model.IntegralModel.core_lag` with respect to ``x_s``, ``u`` and ``L`` at a point, by
+                         p: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """``(J_xs, J_u, J_L, J_p)``: the jacobians of ``{x_s'; y; etaddot}`` of
+    :attr:`~.model.IntegralModel.core_lag` with respect to ``x_s``, ``u``, ``L`` and ``p`` at a point, by
     forward sweeps of the inlined graph with unit seeds (exact; the sweep Function is made once
     per model, 0.1 s)."""
     m = model
@@ -63,25 +63,25 @@ def partitioned_jacobian(model: IntegralModel, xs: np.ndarray, u: np.ndarray, L:
     g, F = _SWEEPS[m]
     args = [np.asarray(v, float).ravel() for v in (xs, u, L, p)]
     nominal = g(*args)
-    sizes = [a.size for a in args[:3]]
+    sizes = [a.size for a in args]
     n = sum(sizes)
     cols = []
     for c0 in range(0, n, DIRECTIONS):
         k = min(DIRECTIONS, n - c0)
         S = np.zeros((n, DIRECTIONS))
         S[c0 + np.arange(k), np.arange(k)] = 1.0
-        seeds = np.split(S, np.cumsum(sizes)[:-1]) + [np.zeros((args[3].size, DIRECTIONS))]
+        seeds = np.split(S, np.cumsum(sizes)[:-1])
         r = F(*args, *nominal, *seeds)
         cols.append(np.vstack([np.asarray(r[i]) for i in range(3)])[:, :k])
-    J = np.hstack(cols)
-    return J[:, :sizes[0]], J[:, sizes[0]:sizes[0] + sizes[1]], J[:, sizes[0] + sizes[1]:]
+    return tuple(np.split(np.hstack(cols), np.cumsum(sizes)[:-1], axis=1))
 
 
 @dataclass
 class ModelJacobians:
     """``xdot`` and ``y`` of the integral model differentiated at a point: ``A = dxdot/dx``,
-    ``B = dxdot/du``, ``Bw = dxdot/dw`` and ``Cx = dy/dx``, ``Du = dy/du``, ``Dw = dy/dw`` (``y``:
-    the model's outputs :attr:`~.model.IntegralModel.outputs`)."""
+    ``B = dxdot/du``, ``Bw = dxdot/dw``, ``Bp = dxdot/dp`` and ``Cx = dy/dx``, ``Du = dy/du``,
+    ``Dw = dy/dw``, ``Dp = dy/dp`` (``y``: the model's outputs :attr:`~.model.IntegralModel.outputs`;
+    ``p``: the graph parameters, which enter the partitioned graph only)."""
 
     A: np.ndarray
     B: np.ndarray
@@ -89,6 +89,8 @@ class ModelJacobians:
     Cx: np.ndarray
     Du: np.ndarray
     Dw: np.ndarray
+    Bp: np.ndarray
+    Dp: np.ndarray
 
 
 def model_jacobians(model: IntegralModel, x: np.ndarray, u: np.ndarray, w: np.ndarray | None = None,
@@ -128,7 +130,7 @@ def model_jacobians(model: IntegralModel, x: np.ndarray, u: np.ndarray, w: np.nd
     if nA:
         L = L + sc("D") * (D @ xA)
         dL_ds = dL_ds + dsc("D") * (D @ xA)
-    Jxs, Ju, JL = partitioned_jacobian(m, xs, u, L, p)
+    Jxs, Ju, JL, Jp = partitioned_jacobian(m, xs, u, L, p)
     ny = m.outputs.size
     # rows of g: x_s' (nS), y (ny), etaddot (the rest)
     Jx = np.zeros((Jxs.shape[0], nx))
@@ -140,7 +142,8 @@ def model_jacobians(model: IntegralModel, x: np.ndarray, u: np.ndarray, w: np.nd
     A = np.zeros((nx, nx))
     B = np.zeros((nx, nu))
     Bw = np.zeros((nx, nw2))
-    A[:nS], B[:nS], Bw[:nS] = Jx[:nS], Ju[:nS], Jw[:nS]
+    Bp = np.zeros((nx, p.size))
+    A[:nS], B[:nS], Bw[:nS], Bp[:nS] = Jx[:nS], Ju[:nS], Jw[:nS], Jp[:nS]
     if nA:
         R = rf.R.toarray() if sp.issparse(rf.R) else np.asarray(rf.R)
         flexible = m.nE > 0 and m.options.structure == "flexible"
@@ -159,9 +162,10 @@ def model_jacobians(model: IntegralModel, x: np.ndarray, u: np.ndarray, w: np.nd
             lag += sc("E2") * (E2 @ Jx[r])  # (E2 is speed free: power 0, no ds term)
             B[nS:] += sc("E2") * (E2 @ Ju[r])
             Bw[nS:] += sc("E2") * (E2 @ Jw[r])
+            Bp[nS:] += sc("E2") * (E2 @ Jp[r])
         lag[:, ivb] += np.outer(drdot_ds, ds_dVB)
     ry = slice(nS, nS + ny)
-    return ModelJacobians(A, B, Bw, Jx[ry], Ju[ry], Jw[ry])
+    return ModelJacobians(A, B, Bw, Jx[ry], Ju[ry], Jw[ry], Bp, Jp[ry])
 
 
 __all__ = ["DIRECTIONS", "ModelJacobians", "model_jacobians", "partitioned_jacobian"]

@@ -134,6 +134,7 @@ def linearise_integral(point: IntegralTrim, name: str | None = None, route: str 
                               classify_by_continuation(A, m, point.trim.speed), point.trim)
     lin.B_w, lin.D_w = B_w, D_w
     lin.disturbance_names = list(m.disturbance.names)
+    lin.B_p, lin.D_p = J.Bp, np.vstack([np.zeros((RIGID_STATE.size, m.parameters.size)), J.Dp])  # (parameter_jacobians)
     return lin
 
 
@@ -152,14 +153,11 @@ def parameter_jacobians(point: IntegralTrim) -> tuple[np.ndarray, np.ndarray]:
     """Exact ``(B_p, D_p)``: ``d xdot / d p`` (n_x, n_p) and ``d y / d p`` of the linear model's
     outputs (``{x_rigid; y}``, the rigid-state rows zero) at the trim point, still air, for the
     graph parameters ``p`` (:data:`symaero.integral.flight_point.PARAMETERS`) at the model's values."""
-    import casadi as ca
+    from .chain_jacobians import model_jacobians
 
     m = point.model
-    p = ca.MX.sym("p", m.parameters.size)
-    xdot, y = m.parametric(point.trim.x, point.trim.u, m.zero_disturbance(), p)
-    J = ca.Function("jac_p", [p], [ca.jacobian(xdot, p), ca.jacobian(y, p)])
-    Bp, Dy = (np.asarray(v) for v in J(m.parameter_defaults))
-    return Bp, np.vstack([np.zeros((RIGID_STATE.size, m.parameters.size)), Dy])
+    J = model_jacobians(m, point.trim.x, point.trim.u)
+    return J.Bp, np.vstack([np.zeros((RIGID_STATE.size, m.parameters.size)), J.Dp])
 
 
 def disturbance_jacobians(point: IntegralTrim) -> tuple[np.ndarray, np.ndarray]:
