@@ -92,7 +92,7 @@ class RigidAircraft:
         f = self.aero
         if f.n_in() != 3 or f.n_out() != 2:
             raise ValueError("aero must be a casadi.Function (x[12], controls, rho) -> (F_B[3], M_B[3])")
-        if f.size_in(0) != (12, 1) or f.size_in(1) != (nc, 1) or f.size_in(2) != (1, 1):
+        if f.size_in(0) != (RIGID_STATE.size, 1) or f.size_in(1) != (nc, 1) or f.size_in(2) != (1, 1):
             raise ValueError(f"aero inputs must be x[12], controls[{nc}], rho; got {f.size_in(0)}, {f.size_in(1)}, {f.size_in(2)}")
         if f.size_out(0) != (3, 1) or f.size_out(1) != (3, 1):
             raise ValueError("aero outputs must be F_B[3] and M_B[3]")
@@ -108,7 +108,7 @@ class RigidAircraft:
 
     def symbolic(self) -> tuple[ca.MX, ca.MX, ca.MX, dict[str, ca.MX]]:
         """Symbols ``x, c, T`` and expressions ``xdot``, ``F_B``, ``M_B``, ``rho`` (aerodynamic + thrust)."""
-        x = ca.MX.sym("x", 12)
+        x = self.state.symbol("x")
         c = ca.MX.sym("c", len(self.control_names))
         T = ca.MX.sym("thrust", len(self.engines))
         rho = isa.density(-x[self.state.index("r_D")])
@@ -161,8 +161,9 @@ class TrimResult:
                 "lift": self.lift, "drag": self.drag, "weight": self.weight}
 
 
-def _wind_axes(x: Any) -> tuple[Any, Any, Any]:
-    u, v, w = x[0], x[1], x[2]
+def _wind_axes(V_B: Any) -> tuple[Any, Any, Any]:
+    """Airspeed, angle of attack and sideslip of the body-axis velocity ``V_B = (u, v, w)`` (still air)."""
+    u, v, w = V_B[0], V_B[1], V_B[2]
     V = ca.sqrt(u * u + v * v + w * w)
     return V, ca.atan2(w, u), ca.asin(v / V)
 
@@ -212,11 +213,14 @@ def trim(aircraft: RigidAircraft, speed: float, altitude: float, maneuver: str =
     x, c, T, ex = aircraft.symbolic()
     tau = ca.MX.sym("tau")  # thrust per engine / (m g0 / n_engines)
     thrust_scale = m * g0 / max(ne, 1)
-    z = ca.vertcat(x, c, tau)
+    # unknowns z = {x; controls; tau}; the state leads, so its rows in z are those of ``lay``
+    z_lay = SignalLayout.from_blocks([("x", lay.names), ("controls", [f"control:{k}" for k in aircraft.control_names]),
+                                      ("tau", ["tau"])])
+    z = z_lay.stack({"x": x, "controls": c, "tau": tau})
     T_tau = ca.repmat(tau * thrust_scale, ne, 1)
     xdot, F_total, F_aero, rho_z = ca.substitute([ex["xdot"], ex["F_total"], ex["F_aero"], ex["rho"]], [T], [T_tau])
     i = lay.index
-    V, alpha, beta = _wind_axes(x)
+    V, alpha, beta = _wind_axes(x[lay["V_B"]])
     Th = x[lay["Theta"]]
     rdot = ca.mtimes(T_BG(Th[0], Th[1], Th[2]).T, x[lay["V_B"]])
     cons = [xdot[lay["V_B"]], xdot[lay["omega_B"]], V - speed, -x[i("r_D")] - altitude, x[i("r_N")], x[i("r_E")], x[i("psi")]]
@@ -231,7 +235,6 @@ def trim(aircraft: RigidAircraft, speed: float, altitude: float, maneuver: str =
         Thdot = xdot[lay["Theta"]]
         cons += [x[i("v")], Thdot[0], Thdot[1], Thdot[2] - omega_turn, -rdot[2]]
         labels += ["v", "phidot", "thetadot", "psidot", "hdot"]
-    n = lay.size
     beyond = beyond_rigid(lay)
     if beyond:  # elastic and aerodynamic lag states of an integral model: in equilibrium too
         cons.append(xdot[[i(k) for k in beyond]])
@@ -274,16 +277,16 @@ def trim(aircraft: RigidAircraft, speed: float, altitude: float, maneuver: str =
             tau0 = val / thrust_scale
         else:
             raise ValueError(f"trim guess names unknown variable '{k}'")
-    z0 = np.concatenate([x0, c0, [tau0]])
+    z0 = z_lay.stack({"x": x0, "controls": c0, "tau": tau0})
     lbz = -np.inf * np.ones(z.numel())
     ubz = np.inf * np.ones(z.numel())
     lbz[i("u")], ubz[i("u")] = 0.05 * speed, 2.0 * speed
     lbz[i("theta")], ubz[i("theta")] = -1.4, 1.4
     lbz[i("phi")], ubz[i("phi")] = -1.4, 1.4
-    for k, name in enumerate(aircraft.control_names):
-        lo, hi = aircraft.control_limits.get(name, (-np.radians(30.0), np.radians(30.0)))
-        lbz[n + k], ubz[n + k] = lo, hi
-    lbz[-1], ubz[-1] = 0.0, 2.0
+    for name in aircraft.control_names:
+        k = z_lay.index(f"control:{name}")
+        lbz[k], ubz[k] = aircraft.control_limits.get(name, (-np.radians(30.0), np.radians(30.0)))
+    lbz[z_lay["tau"]], ubz[z_lay["tau"]] = 0.0, 2.0
     lbz /= zscale
     ubz /= zscale
     opts = {"print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes", "ipopt.tol": tol,
@@ -308,7 +311,8 @@ def trim(aircraft: RigidAircraft, speed: float, altitude: float, maneuver: str =
         raise SolverError(f"trim ({maneuver}, V = {speed:g} m/s, h = {altitude:g} m, gamma = {np.degrees(gamma):g} deg, "
                           f"n = {load_factor:g}) did not converge: IPOPT status '{status}' after {iterations} iterations, "
                           f"max scaled residual {residual:.3g} (in '{worst}')")
-    xs_, cs_, tau_ = zopt[:n], zopt[n:n + nc], zopt[-1]
+    zs_ = z_lay.split(zopt)
+    xs_, cs_, tau_ = zs_["x"], zs_["controls"], float(zs_["tau"][0])
     u, v, w = xs_[lay["V_B"]]
     al, be = float(np.arctan2(w, u)), float(np.arcsin(v / np.linalg.norm(xs_[lay["V_B"]])))
     # lift and drag: aerodynamic force in wind axes (lift normal to V in the plane of symmetry, up)
@@ -359,7 +363,7 @@ def linearise(aircraft: RigidAircraft, point: TrimResult, name: str = "aircraft"
         raise ValueError(f"route '{route}' is not one of {', '.join(ROUTES)}")
     x, c, T, ex = aircraft.symbolic()
     uin = ca.vertcat(c, T)
-    V, alpha, beta = _wind_axes(x)
+    V, alpha, beta = _wind_axes(x[aircraft.state["V_B"]])
     rigid = RIGID_STATE.names
     if "y" in ex:  # an integral model names its own outputs; the rigid states lead them
         y = ca.vertcat(x[[aircraft.state.index(k) for k in rigid]], ex["y"])

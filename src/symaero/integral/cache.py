@@ -10,7 +10,7 @@ else built (and saved). An entry is a folder ``<SYMAERO_CACHE>/<key>/`` with
   partitioned integrator's W matrix (AD of the inline graph at build time: through a loaded
   Function AD is several times slower);
 * ``constants.npz``: the numpy constants the graph-free code needs (the RFA matrices of the lag
-  system, the modes, the wake-reduction record);
+  system and the modes: :func:`.build_data.entry_arrays`);
 * ``meta.json``: names (controls, outputs), versions, the key's ingredients;
 * ``manifest.json``, written last: the key and the SHA-256 of every file.
 
@@ -47,13 +47,11 @@ from typing import Any, Callable
 import casadi as ca
 import numpy as np
 import scipy
-import scipy.sparse as sp
 
 from .. import __version__
 from ..model.definition import Model
 from ..outputs import savez_atomic, write_atomic, write_text_atomic
-from ..structure.modes import ModalModel
-from . import body_aero
+from . import body_aero, build_data
 from .model import IntegralModel, IntegralOptions
 
 #: bump when the entry layout changes
@@ -63,7 +61,6 @@ _FILES = ("core.casadi", "core_lag.casadi", *(f"jac_{k}.casadi" for k in _JACOBI
 #: files an entry may lack: the linearisation jacobian is built on first use (LazyJacobians) and
 #: added to the entry then
 _OPTIONAL = ("jac_linearisation.casadi",)
-_RFA_FIELDS = ("R", "E1", "E2", "A0", "A1", "A2", "D", "E1G", "E2G", "A0G", "A1G")
 
 
 def cache_folder() -> Path:
@@ -170,27 +167,12 @@ def save_entry(im: IntegralModel, folder: Path, key: str, ingredients: dict) -> 
     for k in _JACOBIANS:
         if k in im.jacobians:  # built (the linearisation jacobian only once a command needed it)
             write_atomic(folder / f"jac_{k}.casadi", im.jacobians[k].save)
-    arrays: dict[str, np.ndarray] = {}
-    rf = im.rfa
-    for f in _RFA_FIELDS:
-        v = getattr(rf, f)
-        if sp.issparse(v):
-            v = sp.csr_matrix(v)
-            arrays[f"rfa_{f}_data"], arrays[f"rfa_{f}_indices"], arrays[f"rfa_{f}_indptr"] = v.data, v.indices, v.indptr
-            arrays[f"rfa_{f}_shape"] = np.array(v.shape)
-        else:
-            arrays[f"rfa_{f}"] = np.asarray(v)
-    md = im.modal
-    for f in dataclasses.fields(md):
-        v = getattr(md, f.name)
-        if isinstance(v, np.ndarray) or np.isscalar(v):
-            arrays[f"modal_{f.name}"] = np.asarray(v)
+    arrays = build_data.entry_arrays(im.rfa, im.modal)
     arrays.update(body_aero.entry_arrays(im))  # disturbance inputs on body panels ([integral] bodies)
     savez_atomic(folder / "constants.npz", **arrays)
     meta = {"key": key, "ingredients": ingredients, "control_names": list(im.control_names),
-            "output_names": im.outputs.names, "rfa_names": {"inputs": list(rf.inputs), "gusts": list(rf.gusts),
-                                                          "outputs": list(rf.outputs)},
-            "modal_labels": list(md.labels), "wake_reduction": im.wake_reduction, "nA": im.nA}
+            "output_names": im.outputs.names, **build_data.entry_names(im.rfa, im.modal),
+            "wake_reduction": im.wake_reduction, "nA": im.nA}
     write_text_atomic(folder / "meta.json", json.dumps(meta, default=_jsonable))
     _write_manifest(folder, key)
 
@@ -227,23 +209,10 @@ def _check_entry(folder: Path, key: str) -> bool:
 def load_entry(folder: Path, model: Model, speed: float, altitude: float, options: IntegralOptions,
                mach: float) -> IntegralModel:
     """The :class:`IntegralModel` of a checked entry (graphs loaded, light parts rebuilt)."""
-    from ..aero.linear_uvlm import RFAModel
-
     meta = json.loads((folder / "meta.json").read_text())
     with np.load(folder / "constants.npz", allow_pickle=False) as z:
         arrays = {k: z[k] for k in z.files}
-    mfields = {f.name for f in dataclasses.fields(ModalModel)}
-    mkw = {k[6:]: (float(v) if v.ndim == 0 else v) for k, v in arrays.items() if k.startswith("modal_") and k[6:] in mfields}
-    mkw["labels"] = list(meta["modal_labels"])
-    modal = ModalModel(**mkw)
-    rkw: dict[str, Any] = {}
-    for f in _RFA_FIELDS:
-        if f"rfa_{f}" in arrays:
-            rkw[f] = arrays[f"rfa_{f}"]
-        else:
-            rkw[f] = sp.csr_matrix((arrays[f"rfa_{f}_data"], arrays[f"rfa_{f}_indices"], arrays[f"rfa_{f}_indptr"]),
-                                   shape=tuple(arrays[f"rfa_{f}_shape"]))
-    names = meta["rfa_names"]
+    rfa, modal = build_data.restore_constants(arrays, meta)
     im = IntegralModel.__new__(IntegralModel)
     im._build_flight_point(model, speed, altitude, options, mach)
     im._build_structural(model, lambda msg: None, modal=modal)
@@ -251,7 +220,7 @@ def load_entry(folder: Path, model: Model, speed: float, altitude: float, option
     im.qs = None
     im.uvlm = None
     im._projection = None
-    im.rfa = RFAModel(**rkw, inputs=names["inputs"], gusts=names["gusts"], outputs=names["outputs"])
+    im.rfa = rfa
     im.wake_reduction = meta["wake_reduction"]
     from ..flight import atmosphere as isa
 

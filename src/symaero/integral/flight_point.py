@@ -35,7 +35,7 @@ The Mach number (Prandtl-Glauert geometry of the influence matrices) is a build 
 build per Mach point (:func:`symaero.integral.cache.build_or_load` takes ``mach``); speed and
 altitude move freely inside it.
 
-Graph parameters ``p`` (:data:`PARAMETERS`), inputs of :attr:`IntegralModel.parametric`:
+Graph parameters ``p`` (:data:`.layouts.PARAMETERS`, their one definition; re-exported here), inputs of :attr:`IntegralModel.parametric`:
 
 ==========  =====  =================================  =============================================
 name        unit   default                            meaning
@@ -51,27 +51,12 @@ from __future__ import annotations
 
 from typing import Any
 
-import numpy as np
-
 from ..flight import atmosphere as isa
-from ..flight.layout import SignalLayout
+from .layouts import PARAMETER_LAYOUT, PARAMETERS, parameter_defaults  # noqa: F401  (their home: .layouts)
 
 #: power of ``s = V/V0`` by which each matrix of the RFA form scales (module docstring)
 SPEED_POWER: dict[str, int] = {"R": 1, "E1": 1, "E2": 0, "E1G": 0, "A0": 0, "A1": -1, "A2": -2,
                                "A0G": -1, "A1G": -2, "D": -1}
-
-#: graph parameters ``p``: (name, unit, meaning); defaults from :func:`parameter_defaults`
-PARAMETERS: tuple[tuple[str, str, str], ...] = (
-    ("dT_isa", "K", "ISA temperature deviation (density at the altitude of the state)"),
-    ("cd0", "1", "zero-lift (viscous) drag coefficient"),
-)
-
-PARAMETER_LAYOUT = SignalLayout.from_blocks([(name, [name]) for name, _, _ in PARAMETERS])
-
-
-def parameter_defaults(cd0: float) -> np.ndarray:
-    """Default parameter vector ``p`` (ISA day, the options' ``cd0``)."""
-    return PARAMETER_LAYOUT.vector(dT_isa=0.0, cd0=float(cd0))
 
 
 def density(h: Any, dT: Any) -> Any:

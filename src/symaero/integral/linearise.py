@@ -57,7 +57,7 @@ def residualised(A: np.ndarray, keep: np.ndarray) -> np.ndarray:
 def classify_by_continuation(A: np.ndarray, model: IntegralModel, speed: float) -> list[ClassifiedMode]:
     """Modes of the full linear system named from its quasi-steady counterpart (module docstring)."""
     st = model.state
-    keep = np.array([i for i, n in enumerate(st.names) if not n.startswith("x_A_")])
+    keep = np.arange(st.size)[model.layouts.structural_slice]  # all but the lag states
     names = [st.names[i] for i in keep]
     Aq = residualised(A, keep)
     ref = classify_modes(Aq, names, speed=speed, scales=model.participation_scales(speed)[keep])

@@ -35,10 +35,18 @@ matrices at its Mach number, spline, modes) enter as constant matrices; what dep
 state (kinematics, dynamic pressure with the altitude, the Kutta-Joukowski products, the
 database look-up, the exact speed scaling of the lag system, :mod:`.flight_point`) is symbolic,
 so the jacobians are exact and one build serves every speed and altitude. The graph is
-:attr:`IntegralModel.core` ``(x, u, w, p)`` with the parameters ``p`` of :mod:`.flight_point`
+:attr:`IntegralModel.core` ``(x, u, w, p)`` with the parameters ``p`` of :mod:`.layouts`
 (``function`` is it at their defaults); :mod:`.cache` saves and loads builds, :mod:`.mass_cases`
-builds the mass cases of one aircraft on shared aerodynamic constants. The seed's incremental models 1-4 (table 5.1) are the
-``incremental_model`` option (:data:`INCREMENTAL_MODELS`).
+builds the mass cases of one aircraft on shared aerodynamic constants. The seed's incremental
+models 1-4 (table 5.1) are the ``incremental_model`` option (:data:`INCREMENTAL_MODELS`).
+
+Where the parts live: :class:`IntegralModel` (this module) is the facade that builds a model
+file into the constants of :class:`~.build_data.BuildData` (:attr:`IntegralModel.data`: modes,
+spline, force summation, quasi-steady data, RFA form, the integration options as
+:class:`~.build_data.Strategy` flags); :func:`.equations.equations` is the model as one plain
+function of that data and ``(x, u, w, p)``; :mod:`.layouts` names the blocks of every vector
+(:attr:`IntegralModel.layouts`: state, inputs, disturbance, outputs, parameters ``p`` with units
+and defaults), which trim, linearisation, simulation and the partitioned integrator address by name.
 """
 
 from __future__ import annotations
@@ -59,17 +67,18 @@ from ..aero.steady import SteadyVLM
 from ..coupling.femspline import Spline, build_spline
 from ..errors import ModelError
 from ..flight import atmosphere as isa
-from ..flight.atmosphere import G0
+from ..flight.atmosphere import G0  # noqa: F401  (the one definition, flight.atmosphere; re-exported)
 from ..flight.layout import SignalLayout
-from ..flight.trim import RIGID_STATE
-from ..flight.loads import MonitorStation, monitor_station_matrix, station_load_names
-from ..flight.rigid_body import ElasticModes, Engine, EquationsOfMotion, MassProperties
+from ..flight.loads import MonitorStation, monitor_station_matrix
+from ..flight.rigid_body import Engine
 from ..geometry.lattice import Lattice, build_lattice
 from ..model.definition import Model
 from ..structure.modes import ModalModel, free_free_modes
 from ..structure.stick import StructuralModel, build_structure
-from . import flight_point as fp
+from .build_data import BuildData, Strategy, mass_properties
 from .database_loads import DatabaseQuasiSteady
+from .equations import CORE_OUTPUTS, equations
+from .layouts import PARAMETER_LAYOUT, SIX_DOF, build_layouts, node_rows, parameter_defaults
 from .wake_resolvent import resolvent_rows
 from .quasi_steady import QuasiSteadyAero
 
@@ -80,8 +89,6 @@ from .quasi_steady import QuasiSteadyAero
 #: aerodynamics", "Model 4: in addition unsteady aerodynamics"; Model 1 is rigid)
 from ..choices import INCREMENTAL_MODELS, INTEGRATIONS  # noqa: E402  (one list, also used by the CLI parser)
 
-#: outputs of the core graph :attr:`IntegralModel.core` (``L_g``: nodal loads of the force summation)
-CORE_OUTPUTS = ("xdot", "y", "F_aero", "M_aero", "F_total", "M_total", "rho", "etadd", "L_g")
 
 
 class LazyJacobians(dict):
@@ -303,8 +310,8 @@ class IntegralModel:
             raise ModelError(model.path, "structure", None, "the integral model needs a [structure] table (masses and stiffness)")
         if opt.integration not in INTEGRATIONS:
             raise ModelError(model.path, "integral", "integration", f"'{opt.integration}' is not one of {', '.join(INTEGRATIONS)}")
-        self.parameters = fp.PARAMETER_LAYOUT
-        self.parameter_defaults = fp.parameter_defaults(opt.cd0)
+        self.parameters = PARAMETER_LAYOUT
+        self.parameter_defaults = parameter_defaults(opt.cd0)
 
     def _build_structural(self, model: Model, say, modal: ModalModel | None = None) -> None:
         """Lattice, structure, modes (unless given: a cached build), spline, monitor stations,
@@ -344,14 +351,14 @@ class IntegralModel:
         """(6NG, n_engines) nodal loads per unit thrust: force at the nearest structural node plus
         the moment of its offset (geometry frame), so thrust enters the force summation (3.4.3)."""
         nodes = self.structure.g_positions
-        out = np.zeros((6 * nodes.shape[0], len(self.engines)))
+        out = np.zeros((SIX_DOF.size * nodes.shape[0], len(self.engines)))
         D = BODY_TO_GEOMETRY
         for j, e in enumerate(self.engines):
             p = self.cg + D @ np.asarray(e.position)
             d = D @ e.unit()
             k = int(np.argmin(np.linalg.norm(nodes - p, axis=1)))
-            out[6 * k:6 * k + 3, j] = d
-            out[6 * k + 3:6 * k + 6, j] = np.cross(p - nodes[k], d)
+            out[node_rows(k, "translation"), j] = d
+            out[node_rows(k, "rotation"), j] = np.cross(p - nodes[k], d)
         return out
 
     # -- the UVLM part ----------------------------------------------------------------------
@@ -464,58 +471,71 @@ class IntegralModel:
         say(f"wake lag states reduced {Rs.shape[0]} -> {Ar.shape[0]} (column-balanced, tol {tol:g}; "
             f"max relative error of the generalised loads {err:.2e} for k <= 2)")
 
-    # -- layouts -------------------------------------------------------------------------------
+    # -- layouts and build data ----------------------------------------------------------------
     def _build_layouts(self, control_names: list[str], output_names: list[str] | None = None) -> None:
-        """Equations of motion, state/input/disturbance (and output) layouts, mass properties."""
+        """Equations of motion, named layouts (:mod:`.layouts`), mass properties and the
+        :class:`~.build_data.BuildData` of the build (:attr:`data`)."""
         opt = self.options
-        nE = self.nE
+        # (quasi-flexible: the elastic coordinates are eliminated by the static equilibrium)
         unsteady = opt.aerodynamics == "unsteady" and opt.structure != "quasi-flexible"
         nA = self.rfa.R.shape[0] if unsteady else 0
-        modes = ElasticModes(np.eye(nE), np.diag(2 * self.modal.damping[:nE] * self.modal.omega[:nE]),
-                             np.diag(self.modal.omega[:nE] ** 2), tuple(str(i + 1) for i in range(nE)))
-        self.eom = EquationsOfMotion(self.engines, modes if nE and opt.structure == "flexible" else None)
-        blocks = [(b.name, b.elements) for b in self.eom.state.blocks]
-        # (quasi-flexible: the elastic coordinates are eliminated by the static equilibrium)
-        if nA:
-            blocks.append(("x_A", [f"x_A_{i}" for i in range(nA)]))
-        self.state = SignalLayout.from_blocks(blocks)
-        ctrl = list(control_names)
-        self.inputs = SignalLayout.from_blocks([("controls", ctrl), ("thrust", [e.name for e in self.engines])])
-        ns = self.n_surface
-        self.disturbance = SignalLayout.from_blocks([("w_gust", [f"w_{j}" for j in range(ns)]),
-                                                     ("w_gust_dot", [f"wdot_{j}" for j in range(ns)])])
+        strategy = Strategy.of(opt.integration, opt.structure, self.nE)
+        self.eom, self.layouts = build_layouts(self.engines, self.modal.omega, self.modal.damping, self.nE,
+                                               strategy.dynamic, nA, control_names, self.n_surface, output_names)
         self.nA = nA
-        self.mass = MassProperties(self.modal.total_mass, *_inertia_components(self.modal.inertia_body))
-        self.control_names = tuple(ctrl)
+        self.mass = mass_properties(self.modal)
+        self.control_names = tuple(control_names)
         self.control_limits: dict[str, tuple[float, float]] = {}
-        if output_names is not None:
-            self.outputs = SignalLayout.from_blocks([("y", list(output_names))])
+        self.data = BuildData(self.speed, self.mach, self.model.reference, strategy, self.nE, self.nQ, self.qs, self.G,
+                              self.rfa, self.modal.omega, self.modal.damping, self.modal.total_mass, self.Phi_R, self.Phi_E,
+                              self.structure.M_gg, self.S_mon, self.stations, self.accelerometers, self.engines,
+                              self.thrust_nodal, self.drag_nodal, self.eom, self.mass, self.layouts)
+
+    @property
+    def state(self) -> SignalLayout:
+        """Layout of the state ``x`` (:mod:`.layouts`)."""
+        return self.layouts.state
+
+    @property
+    def inputs(self) -> SignalLayout:
+        """Layout of the input ``u``: controls, thrust."""
+        return self.layouts.inputs
+
+    @property
+    def disturbance(self) -> SignalLayout:
+        """Layout of the disturbance ``w``: normalwash at the gust inputs and its rate."""
+        return self.layouts.disturbance
+
+    @property
+    def outputs(self) -> SignalLayout:
+        """Layout of the outputs ``y``."""
+        return self.layouts.outputs
 
     def _build_function(self) -> None:
         """The graph: :attr:`core` ``(x, u, w, p)`` and :attr:`core_lag` ``(x_s, u, L, p)`` (the
-        partitioned form, lag and gust loads ``L`` as an input), from :meth:`_equations`."""
+        partitioned form, lag and gust loads ``L`` as an input), from :func:`.equations.equations`."""
         self._build_layouts(self.qs.control_names)
-        nA = self.nA
-        x = ca.MX.sym("x", self.state.size)
-        u = ca.MX.sym("u", self.inputs.size)
-        w = ca.MX.sym("w", self.disturbance.size)
-        p = ca.MX.sym("p", self.parameters.size)
-        ex = self._equations(x, u, w, nA, p=p)
-        self.outputs = SignalLayout.from_blocks([("y", ex["y_names"])])
+        lay = self.layouts
+        x = lay.state.symbol("x")
+        u = lay.inputs.symbol("u")
+        w = lay.disturbance.symbol("w")
+        p = lay.parameters.symbol("p")
+        ex = equations(self.data, x, u, w, p)
+        self.layouts = self.data.layouts = lay = lay.with_outputs(ex["y_names"])
         core = ca.Function("integral_core", [x, u, w, p], [ex[k] for k in CORE_OUTPUTS], ["x", "u", "w", "p"],
                            list(CORE_OUTPUTS))
-        nS = self.state.size - nA
-        xs = ca.MX.sym("x_s", nS)
+        xs = lay.structural.symbol("x_s")
         L = ca.MX.sym("L", self.Phi_R.shape[0])
-        el = self._equations(ca.vertcat(xs, ca.DM.zeros(nA)), u, ca.DM(self.zero_disturbance()), 0, lag_loads=L, p=p)
-        core_lag = ca.Function("integral_core_lag", [xs, u, L, p], [el["xdot"][:nS], el["y"], el["etadd"]],
+        w0 = ca.DM(self.zero_disturbance())
+        el = equations(self.data, ca.vertcat(xs, ca.DM.zeros(lay.n_lag)), u, w0, p, lag_loads=L)
+        core_lag = ca.Function("integral_core_lag", [xs, u, L, p], [el["xdot"], el["y"], el["etadd"]],
                                ["x_s", "u", "L", "p"], ["xs_dot", "y", "etadd"])
         # the jacobians the analyses need, by AD of the inline graph (through a call of a saved
         # Function, AD is several times slower): the partitioned part now, the linearisation in
         # still air when first needed (LazyJacobians)
-        e0 = self._equations(x, u, ca.DM(self.zero_disturbance()), nA, p=p)
-        sl = self.state.split(ca.vertcat(xs, ca.DM.zeros(nA)))
-        f_lag = ca.vertcat(el["xdot"][:nS], sl["eta_dot"], el["etadd"]) if "eta_dot" in sl else el["xdot"][:nS]
+        e0 = equations(self.data, x, u, w0, p)
+        sl = lay.structural.split(xs)
+        f_lag = ca.vertcat(el["xdot"], sl["eta_dot"], el["etadd"]) if "eta_dot" in sl else el["xdot"]
         jac_lag = ca.Function("integral_jacobian_lag", [xs, u, L, p], [ca.jacobian(f_lag, xs), ca.jacobian(f_lag, L)],
                               ["x_s", "u", "L", "p"], ["J_xs", "J_L"])
         self._set_functions(core, core_lag, LazyJacobians({"lag": jac_lag}, {"linearisation": lambda: self._linearisation_function(
@@ -524,7 +544,7 @@ class IntegralModel:
     def _linearisation_function(self, x, u, p, xdot, y, F, M) -> ca.Function:
         """``(x, u, p) -> A, B, C, D, Lx, Lu`` of expressions of the model in still air (outputs
         ``{x_rigid; y}``, loads ``{F_total; M_total}``)."""
-        y0 = ca.vertcat(x[[self.state.index(k) for k in RIGID_STATE.names]], y)
+        y0 = ca.vertcat(x[self.layouts.rigid_rows], y)
         loads = ca.vertcat(F, M)
         return ca.Function("integral_linearisation", [x, u, p],
                            [ca.jacobian(xdot, x), ca.jacobian(xdot, u), ca.jacobian(y0, x), ca.jacobian(y0, u),
@@ -612,7 +632,7 @@ class IntegralModel:
                 out[i] = 1.0 / speed
         half = 0.5 * self.model.reference.b
         for k in range(self.nE):
-            trans = self.Phi_E[:, k].reshape(-1, 6)[:, :3]
+            trans = self.Phi_E[:, k].reshape(-1, SIX_DOF.size)[:, SIX_DOF["translation"]]
             d = float(np.linalg.norm(trans, axis=1).max()) / half
             if f"eta_{k + 1}" in self.state:
                 out[self.state.index(f"eta_{k + 1}")] = d
@@ -627,179 +647,10 @@ class IntegralModel:
         """A state of :meth:`equilibrium_view` padded with the (zero) lag states."""
         return np.concatenate([np.asarray(x_equilibrium, float), np.zeros(self.nA)])
 
-    def _equations(self, x, u, w, nA, lag_loads=None, p=None):
-        """Expressions of the model. ``lag_loads`` (optional, ``(6NG,)`` nodal loads per q at the
-        state's speed) replaces the lag and gust loads ``(D x_A + A0G w) / s + A1G wdot / s^2``
-        (for partitioned integrators that advance the linear lag system themselves and pass
-        ``w = 0``); the returned dict then still holds ``xdot`` with the lag rows."""
-        opt = self.options
-        nE = self.nE
-        s = self.state.split(x)
-        ui = self.inputs.split(u)
-        wi = self.disturbance.split(w)
-        V_B, om_B, Th = s["V_B"], s["omega_B"], s["Theta"]
-        h = -s["r_G"][2]
-        pv = self.parameters.split(ca.DM(self.parameter_defaults) if p is None else p)
-        rho = fp.density(h, pv["dT_isa"])
-        D = ca.DM(BODY_TO_GEOMETRY)
-        V_geom = -ca.mtimes(D, V_B)          # air relative to the aircraft (still air)
-        om_geom = ca.mtimes(D, om_B)
-        V = ca.norm_2(V_B)
-        q = 0.5 * rho * V**2
-        # reduced-time lag system: the RFA matrices of the build speed V0 scaled exactly by
-        # s = V/V0 of the state (module flight_point; SPEED_POWER)
-        s_V = fp.speed_ratio(V, self.speed)
-
-        def sc(name):
-            return fp.scale(name, s_V)
-
-        integration = opt.integration
-        flexible = nE > 0 and opt.structure == "flexible"
-        qflex = nE > 0 and opt.structure == "quasi-flexible"
-        PhiE = self.Phi_E
-        # quasi-steady nodal loads of the database: rigid (4.2.1) or quasi-flexible (4.2.2, 4.2.3)
-        P_qs = self._quasi_steady_nodal_loads(V_geom, om_geom, ui["controls"], rho, q,
-                                              quasi_flexible=integration != "rigid-database")
-        rf = self.rfa
-        gust, gustd = wi["w_gust"], wi["w_gust_dot"]
-        if lag_loads is not None:  # lag and gust loads per q at the state's speed (partitioned.py)
-            y_uv = lag_loads
-        else:
-            y_uv = sc("A0G") * ca.mtimes(ca.DM(rf.A0G), gust) + sc("A1G") * ca.mtimes(ca.DM(rf.A1G), gustd)
-            if nA:
-                y_uv = y_uv + sc("D") * ca.mtimes(ca.DM(rf.D), s["x_A"])
-        PhiEt = constant_matrix(PhiE.T[:nE]) if nE else None
-        # generalised elastic forces of the database (Q_ER + Q_EC; zero in 4.2.3) and of the
-        # engines (Q_Eadd: thrust on the pylons bends the wing)
-        Q_db = ca.mtimes(PhiEt, P_qs) if nE and integration != "incremental-gust" else ca.DM.zeros(nE)
-        Q_add = (ca.mtimes(constant_matrix(PhiE.T[:nE] @ self.thrust_nodal), ui["thrust"])
-                 if nE and self.engines else ca.DM.zeros(nE))
-        K = np.diag(self.modal.omega[:nE] ** 2)
-        A0E = PhiE.T[:nE] @ rf.A0[:, :nE]
-        if integration == "residual-model" and nE:
-            # 4.2.2: the UVLM's steady stiffness acts on the deflection beyond the quasi-static
-            # one of the database loads, eta_E0 = K_EE^-1 (Q_ER + Q_EC) (thrust is not in the
-            # database's corrections, so Q_Eadd is left out of eta_E0)
-            eta0 = ca.mtimes(ca.DM(np.diag(1.0 / self.modal.omega[:nE] ** 2)), Q_db)
-        else:
-            eta0 = ca.DM.zeros(nE)
-        if flexible:
-            eta, etad = s["eta"], s["eta_dot"]
-            y_uv = (y_uv + ca.mtimes(constant_matrix(rf.A0[:, :nE]), eta - eta0)
-                    + sc("A1") * ca.mtimes(constant_matrix(rf.A1[:, :nE]), etad))
-            B = np.diag(2 * self.modal.damping[:nE] * self.modal.omega[:nE])
-            Qn = Q_db + Q_add + q * ca.mtimes(PhiEt, y_uv)
-            A2E = PhiE.T[:nE] @ rf.A2[:, :nE]  # (nE, nE)
-            Meff = ca.DM.eye(nE) - q * sc("A2") * ca.DM(A2E)
-            etadd = ca.solve(Meff, Qn - ca.mtimes(constant_matrix(B), etad) - ca.mtimes(constant_matrix(K), eta))
-            y_uv = y_uv + sc("A2") * ca.mtimes(constant_matrix(rf.A2[:, :nE]), etadd)
-        elif qflex:
-            # static elastic equilibrium at every instant:
-            # K eta = Q_db + Q_add + q Phi^T (A0 (eta - eta0) + y_rest)
-            eta = self._quasi_static(q, Q_db + Q_add + q * ca.mtimes(PhiEt, y_uv) - q * ca.mtimes(ca.DM(A0E), eta0), nE)
-            y_uv = y_uv + ca.mtimes(constant_matrix(rf.A0[:, :nE]), eta - eta0)
-            etadd = ca.DM.zeros(nE)
-        else:
-            etadd = ca.DM.zeros(0)
-        P_g = P_qs + q * y_uv
-        # drag polar (induced + viscous, along the relative wind), distributed over all panels in
-        # proportion to their area (forces at the panel centres) so that it enters the nodal loads
-        F_lift = ca.mtimes(D, ca.mtimes(constant_matrix(self.Phi_R.T[:3]), P_g))  # geometry-axis resultant
-        Fd = self.qs.drag_force(V_geom, F_lift, rho, cd0=pv["cd0"])
-        P_g = P_g + ca.mtimes(constant_matrix(self.drag_nodal), Fd)
-        QR = ca.mtimes(constant_matrix(self.Phi_R.T), P_g)  # body-axis force and moment about the CG
-        F_B = QR[0:3]
-        M_B = QR[3:6]
-        thrust = ui["thrust"]
-        mp = self.mass  # (built once, _build_layouts)
-        M_B_aero = M_B
-        Q_E = (Q_db + Q_add + q * ca.mtimes(PhiEt, y_uv)) if flexible else ca.MX(0, 1)
-        xdot_rb = self.eom.rhs(x[: self.eom.state.size], thrust, F_B, M_B, Q_E, ca.DM(mp.vector()))
-        parts = [xdot_rb]
-        if nA:
-            rdot = sc("R") * ca.mtimes(constant_matrix(rf.R), s["x_A"]) + ca.mtimes(ca.DM(rf.E1G), gustd)
-            if flexible:
-                rdot = rdot + sc("E1") * ca.mtimes(ca.DM(rf.E1), etad) + ca.mtimes(ca.DM(rf.E2), etadd)
-            parts.append(rdot)
-        xdot = ca.vertcat(*parts)
-        # outputs
-        a_R = self.eom.load_acceleration(x[: self.eom.state.size], xdot_rb, ca.DM(mp.vector()))
-        M_gg = self.structure.M_gg
-        P_ext = P_g + (ca.mtimes(constant_matrix(self.thrust_nodal), thrust) if self.engines else 0)
-        L_g = P_ext - ca.mtimes(constant_matrix(M_gg @ self.Phi_R), a_R)
-        if flexible:
-            L_g = L_g - ca.mtimes(constant_matrix(M_gg @ PhiE[:, :nE]), etadd)
-        mon = ca.mtimes(constant_matrix(self.S_mon), L_g) if self.stations else ca.DM.zeros(0)
-        S, c, b = self.model.reference.S, self.model.reference.c, self.model.reference.b
-        alpha = ca.atan2(V_B[2], V_B[0])
-        beta = ca.asin(V_B[1] / V)
-        Fa_geom = ca.mtimes(D, F_B)
-        e_l = ca.vertcat(-ca.sin(alpha), 0, ca.cos(alpha))
-        CL = ca.dot(Fa_geom, e_l) / (q * S)
-        F_T, M_T = self.eom.thrust_loads(thrust)
-        n_z = -(F_B[2] + F_T[2]) / (self.modal.total_mass * G0)  # body-axis load factor
-        names = ["V", "alpha", "beta", "CL", "n_z", "Fx", "Fy", "Fz", "Mx", "My", "Mz"]
-        outs = [V, alpha, beta, CL, n_z, F_B, M_B]
-        if flexible or qflex:
-            names += [f"eta_{i + 1}" for i in range(nE)]
-            outs.append(eta)
-        names += station_load_names(self.stations)
-        outs.append(mon)
-        for name, r_b, node in self.accelerometers:
-            names += [f"n_x_{name}", f"n_y_{name}", f"n_z_{name}"]
-            outs.append(self._point_load_factor(a_R, om_B, r_b, node, etadd if flexible else None))
-        # ``y_other``: the outputs without the station block (whose rows are S_mon L_g), for callers
-        # that form the station loads of many samples as one matrix product
-        k_mon = next(i for i, o in enumerate(outs) if o is mon)
-        return {"xdot": xdot, "y": ca.vertcat(*outs), "y_names": names, "F_aero": F_B, "M_aero": M_B_aero, "L_g": L_g,
-                "y_other": ca.vertcat(*(o for i, o in enumerate(outs) if i != k_mon)),
-                "F_total": F_B + F_T, "M_total": M_B_aero + M_T, "rho": rho, "etadd": etadd,
-                "q": q}
-
-    def _point_load_factor(self, a_R, om_B, r_b: np.ndarray, node: int, etadd):
-        """Load factors ``(n_x, n_y, n_z)`` at a point (body axes; ``n_z`` positive up, 1 in level flight).
-
-        Specific force of the rigid motion ``a + omegadot x r + omega x (omega x r)`` (``a_R`` of
-        3.4.3, the gravity already subtracted) plus the elastic acceleration of the nearest node
-        ``Phi_E eta_ddot``; ``n = (f_x, f_y, -f_z) / g0``.
-        """
-        r = ca.DM(r_b)
-        f = a_R[0:3] + ca.cross(a_R[3:6], r) + ca.cross(om_B, ca.cross(om_B, r))
-        if etadd is not None:
-            trans = BODY_TO_GEOMETRY @ self.Phi_E[6 * node:6 * node + 3, :self.nE]
-            f = f + ca.mtimes(ca.DM(trans), etadd)
-        return ca.vertcat(f[0], f[1], -f[2]) / G0
-
-    def _quasi_steady_nodal_loads(self, V_geom, om_geom, controls, rho, q, quasi_flexible: bool):
-        """Nodal loads ``G_Ag^T P_A^NL`` of the quasi-steady data, rigid or quasi-flexible (4.2).
-
-        A tabulated database supplies its own quasi-flexible tables. With the VLM's unit
-        solutions the quasi-flexible loads are formed here, exactly as a database generator
-        would: the static elastic equilibrium of the free aircraft in the modes of the model,
-        ``(K_EE - q Phi^T A0) eta_qs = Phi^T P^NL(rigid)``, and ``P^NL(qflex) = P^NL(rigid) + q A0 eta_qs``
-        with the UVLM's steady aerodynamic stiffness ``A0`` (mean axes: the free-free modes take
-        no load from the rigid-body accelerations). Hence, with these data, 4.2.1, 4.2.2 and
-        4.2.3 have the same static equilibria (the static aeroelastic effect counted once).
-        """
-        if isinstance(self.qs, DatabaseQuasiSteady):
-            Gt = constant_matrix(self.G.T)
-            if quasi_flexible:
-                return ca.mtimes(Gt, self.qs.panel_loads(V_geom, om_geom, controls, rho, flexible=True))
-            P_r = ca.mtimes(Gt, self.qs.panel_loads(V_geom, om_geom, controls, rho))
-        else:  # G_Ag^T folded into the unit-solution constants (no 6NP panel vector in the graph)
-            P_r = self.qs.nodal_loads(V_geom, om_geom, controls, rho, self.G.T)
-        if not quasi_flexible or not self.nQ:
-            return P_r
-        eta_qs = self._quasi_static(q, ca.mtimes(constant_matrix(self.Phi_E.T), P_r), self.nQ)
-        return P_r + q * ca.mtimes(constant_matrix(self.rfa.A0[:, :self.nQ]), eta_qs)
-
-    def _quasi_static(self, q, Q, n: int):
-        """Static elastic equilibrium in the first ``n`` modes: ``eta = (K_EE - q Phi^T A0)^-1 Q``
-        (the free-free modes of mean axes take no load from the rigid-body accelerations; the
-        UVLM's steady aerodynamic stiffness ``A0`` does not depend on the speed)."""
-        K = np.diag(self.modal.omega[:n] ** 2)
-        A0E = self.Phi_E.T[:n] @ self.rfa.A0[:, :n]
-        return ca.solve(ca.DM(K) - q * ca.DM(A0E), Q)
+    def _equations(self, x, u, w, nA=None, lag_loads=None, p=None) -> dict:
+        """Deprecated: :func:`.equations.equations` of :attr:`data` (``nA`` is ignored: the lag
+        rows are formed unless ``lag_loads`` is given; ``p`` default :attr:`parameter_defaults`)."""
+        return equations(self.data, x, u, w, ca.DM(self.parameter_defaults) if p is None else p, lag_loads)
 
     # -- convenience ---------------------------------------------------------------------------
     def zero_disturbance(self) -> np.ndarray:
@@ -868,8 +719,7 @@ class EquilibriumView:
 
     def __init__(self, model: IntegralModel) -> None:
         self.model = model
-        names = [b.name for b in model.state.blocks if b.name != "x_A"]
-        self.state = model.state.select(names)
+        self.state = model.layouts.structural
         self.mass = model.mass
         self.control_names = model.control_names
         self.control_limits = model.control_limits
@@ -882,13 +732,8 @@ class EquilibriumView:
         c = ca.MX.sym("c", len(self.control_names))
         T = ca.MX.sym("thrust", len(m.engines))
         ex = m.equations(ca.vertcat(x, ca.DM.zeros(m.nA)), ca.vertcat(c, T), ca.DM(m.zero_disturbance()))
-        ex["xdot"] = ex["xdot"][: self.state.size]
+        ex["xdot"] = m.layouts.split_lag(ex["xdot"])[0]
         return x, c, T, ex
-
-
-def _inertia_components(J: np.ndarray) -> tuple[float, ...]:
-    """(Jxx, Jyy, Jzz, Jxz, Jxy, Jyz) of ``MassProperties`` from a body-axis tensor."""
-    return (float(J[0, 0]), float(J[1, 1]), float(J[2, 2]), float(-J[0, 2]), float(-J[0, 1]), float(-J[1, 2]))
 
 
 @dataclass

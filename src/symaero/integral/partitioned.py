@@ -51,6 +51,7 @@ import scipy.linalg as sla
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+from ..flight.layout import SignalLayout
 from .model import IntegralModel
 
 #: a row of ``R`` with more nonzeros than this (and than 8 times the median) is a dense row
@@ -95,22 +96,22 @@ class PartitionedModel:
         self.model = m = model
         nA = m.nA
         self.nA = nA
-        self.nS = nS = m.state.size - nA
+        self.layouts = lay = m.layouts
+        self.nS = nS = lay.structural.size
         rf = m.rfa
         Phi = np.hstack([m.Phi_R, m.Phi_E])
         self.nz = nz = Phi.shape[1]
         Qz = Phi @ np.linalg.inv(Phi.T @ Phi)  # Phi^T Qz = I: nodal loads with generalised forces z
         self.flexible = m.nE > 0 and m.options.structure == "flexible"
         nE = m.nE if self.flexible else 0
-        xs = ca.MX.sym("x_s", nS)
+        xs = lay.structural.symbol("x_s")
         z = ca.MX.sym("z", nz)
-        u = ca.MX.sym("u", m.inputs.size)
+        u = lay.inputs.symbol("u")
         L = ca.MX.sym("L", Phi.shape[0])
         # one graph of the rigid/elastic part with the lag (and gust) loads as an input; ``nA = 0``
         # leaves the lag rows (products with R, E1, E2, E1G) out of it
-        x_full = ca.vertcat(xs, ca.DM.zeros(nA))
         ex = m.lag_equations(xs, u, L)
-        sl = m.state.split(x_full)
+        sl = lay.structural.split(xs)
         uA = ca.vertcat(sl["eta_dot"], ex["etadd"]) if nE else ca.MX(0, 1)
         self.nuA = 2 * nE
         xs_dot = ex["xdot"]
@@ -132,16 +133,24 @@ class PartitionedModel:
         # gust: generalised (dynamics) and nodal (outputs) loads per unit q
         nw = m.n_surface
         self.nw = nw
+        self._w, self._wd = lay.disturbance["w_gust"], lay.disturbance["w_gust_dot"]
+        # generalised loads per unit q: z = Phi^T L (rigid-body rows, then the modes); the gust's
+        # {Phi^T A0G w; Phi^T A1G wdot} (z_gust) and the rows of the jacobian of f_s (x_s', u_A)
+        z_names = [f"z_{i}" for i in range(nz)]
+        self.gust_load_layout = SignalLayout.from_blocks([("w", z_names), ("w_dot", [f"{n}_dot" for n in z_names])])
+        self._zw, self._zwd = self.gust_load_layout["w"], self.gust_load_layout["w_dot"]
+        self.small_rows = SignalLayout.from_blocks([("xs_dot", lay.structural.names), ("u_A", [f"u_A_{i}" for i in range(2 * nE)])])
         self.A0G, self.A1G = np.asarray(rf.A0G), np.asarray(rf.A1G)
         # (2 nz, 2 nw): {w; wdot} -> {Phi^T A0G w; Phi^T A1G wdot} (they scale differently with V)
         self.Cg = np.block([[Phi.T @ self.A0G, np.zeros((nz, nw))], [np.zeros((nz, nw)), Phi.T @ self.A1G]])
         self.V0 = float(m.speed)
-        self._vb = m.state["V_B"]
+        self._vb = lay.structural["V_B"]
         # columns of E = [E1 E2]: E1 scales with s, E2 not (flight_point.SPEED_POWER)
         self._e1 = np.concatenate([np.ones(nE), np.zeros(nE)]).astype(bool)
         if not nA:
             self.H = np.zeros((nz, 0))
             self.dense_rows = np.zeros(0, int)
+            self._hz, self._hF = slice(0, nz), slice(nz, nz)
             return
         D = np.asarray(rf.D)
         self.D = D
@@ -165,6 +174,7 @@ class PartitionedModel:
             self.R_dense = np.asarray(R.toarray() if sp.issparse(R) else R, float)
         self.dense_rows = dense
         self.H = np.vstack([Phi.T @ D, self.R_F])  # (nz + nF, nA): z and the dense rows of R x_A
+        self._hz, self._hF = slice(0, nz), slice(nz, nz + dense.size)  # (rows of H x_A)
 
     def speed_ratio(self, xs: np.ndarray) -> float:
         """``s = |V_B| / V0`` of a state (:func:`.flight_point.speed_ratio`)."""
@@ -182,11 +192,11 @@ class PartitionedModel:
         rates ``wdot`` (for ``E1G wdot``).
         The W matrix keeps the still-air jacobian (a W-method's order holds for any ``W``)."""
         m = self.model
-        xs = ca.MX.sym("x_s", self.nS)
+        xs = self.layouts.structural.symbol("x_s")
         t = ca.MX.sym("t")
         w = m.field_disturbance(field, ca.vertcat(xs, ca.DM.zeros(self.nA)), t)
         zg = ca.mtimes(ca.DM(self.Cg), w)
-        return ca.Function("field_forcing", [xs, t], [zg, w[self.nw:], w], ["x_s", "t"], ["z_gust", "wdot", "w"])
+        return ca.Function("field_forcing", [xs, t], [zg, w[self._wd], w], ["x_s", "t"], ["z_gust", "wdot", "w"])
 
     # -- inputs --------------------------------------------------------------------------------
     def forcing(self, u: np.ndarray, w: np.ndarray, rates: bool = True) -> LagForcing:
@@ -195,7 +205,7 @@ class PartitionedModel:
         u = np.atleast_2d(u)
         w = np.atleast_2d(w)
         zg = w @ self.Cg.T
-        wd = w[:, self.nw:]
+        wd = w[:, self._wd]
         bg = None
         if rates and self.nA and np.any(wd):
             cols = np.flatnonzero(np.any(wd != 0.0, axis=0))  # panels the gust has reached
@@ -208,14 +218,13 @@ class PartitionedModel:
         """``(x_s', x_A')``: the model's ``xdot`` split at the lag states (exact, no approximation).
 
         ``hx``: ``H x_A`` if known (an integrator can carry it along, :meth:`WSolver.solve`)."""
-        nz = self.nz
         s = self.speed_ratio(xs)
         if self.nA:
             if hx is None:
                 hx = self.H @ xA
-            z = (hx[:nz] + z_gust[:nz]) / s + z_gust[nz:] / (s * s)
+            z = (hx[self._hz] + z_gust[self._zw]) / s + z_gust[self._zwd] / (s * s)
         else:
-            z = z_gust[:nz] / s + z_gust[nz:] / (s * s)
+            z = z_gust[self._zw] / s + z_gust[self._zwd] / (s * s)
         io = self._io
         io[0][:], io[1][:], io[2][:] = xs, z, u
         self._eval()
@@ -226,7 +235,7 @@ class PartitionedModel:
             xAd = self.R_dense @ xA
         else:
             xAd = self.R_T @ xA
-            xAd[self.dense_rows] += hx[nz:]
+            xAd[self.dense_rows] += hx[self._hF]
         if self.nuA:
             xAd += self.E[:, self._e1] @ uA[self._e1]
         xAd *= s
@@ -251,7 +260,7 @@ class PartitionedModel:
         """``d(x_s', u_A) / d(x_s, z)`` of the small part at a state (``z`` default zero)."""
         z = np.zeros(self.nz) if z is None else z
         J = np.asarray(self.jac_s(xs, z, u))
-        return J[:self.nS], J[self.nS:]
+        return J[self.small_rows["xs_dot"]], J[self.small_rows["u_A"]]
 
     def outputs(self, XS: np.ndarray, XA: np.ndarray, U: np.ndarray, Wg: np.ndarray) -> np.ndarray:
         """Outputs ``y`` (nt, ny) of states ``XS`` (nt, nS), ``XA`` (nt, nA), inputs ``U``, gusts ``Wg``
@@ -265,10 +274,10 @@ class PartitionedModel:
         """Nodal loads per unit q of the lag states and gusts, ``(nt, 6 n_g)``, with the exact speed
         scaling ``s = |V_B|/V0`` of the state (:mod:`.flight_point`): ``(A0G w + D x_A)/s + A1G wdot/s^2``."""
         s = (np.linalg.norm(XS[:, self._vb], axis=1) / self.V0)[:, None]
-        L = Wg[:, :self.nw] @ self.A0G.T
+        L = Wg[:, self._w] @ self.A0G.T
         if self.nA:
             L = L + XA @ self.D.T
-        return L / s + (Wg[:, self.nw:] @ self.A1G.T) / (s * s)
+        return L / s + (Wg[:, self._wd] @ self.A1G.T) / (s * s)
 
 
 class WSolver:

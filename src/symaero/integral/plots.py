@@ -107,12 +107,12 @@ def plot_rigid_body(sim: "Simulation", path: str | Path, context: dict[str, Any]
     axs[0].set_ylabel("angle [deg]")
     axs[1].plot(sim.t, sim.output("n_z"), label="n_z at the CG", lw=2)
     for n in fuselage:
-        axs[1].plot(sim.t, sim.output(n), label=f"n_z at the {n[4:].replace('_', ' ')}")
+        axs[1].plot(sim.t, sim.output(n), label=f"n_z at the {n.removeprefix('n_z_').replace('_', ' ')}")
     axs[1].set_ylabel("normal load factor [g]")
     k = 2
     if outboard:
         for n in outboard:
-            axs[k].plot(sim.t, sim.output(n), label=f"n_z at the {n[4:].replace('_', ' ')}")
+            axs[k].plot(sim.t, sim.output(n), label=f"n_z at the {n.removeprefix('n_z_').replace('_', ' ')}")
         axs[k].set_ylabel("normal load factor [g]")
         k += 1
     rate_ax = axs[k]

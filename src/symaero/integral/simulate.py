@@ -57,6 +57,7 @@ import numpy as np
 import scipy.linalg as sla
 
 from ..errors import SolverError
+from ..flight.trim import RIGID_STATE
 from ..outputs import atomic_path
 from .linearise import IntegralTrim
 from .partitioned import PartitionedModel
@@ -194,7 +195,7 @@ ROS34PW2 = WTableau.from_rosenbrock(
 def _check(X: np.ndarray, speed: float, case: str, t: float) -> None:
     if not np.all(np.isfinite(X)):
         raise SolverError(f"simulation of '{case}' diverged near t = {t:.2f} s (non-finite states)")
-    V = np.linalg.norm(np.atleast_2d(X)[:, :3], axis=1)
+    V = np.linalg.norm(np.atleast_2d(X)[:, RIGID_STATE["V_B"]], axis=1)  # (every state begins with the rigid one)
     if np.any(V < 0.3 * speed) or np.any(V > 3.0 * speed):
         raise SolverError(f"simulation of '{case}' diverged near t = {t:.2f} s (airspeed {V.min():.1f}...{V.max():.1f} m/s)")
 
@@ -353,7 +354,8 @@ def integrate_partitioned(pm: PartitionedModel, tableau: WTableau, x0: np.ndarra
         hs = np.asarray(h, float)
         nsteps = hs.size
         starts = np.concatenate([[0.0], np.cumsum(hs)])
-    Ws = {hv: pm.w_solver(tab.gamma * hv, x0[:nS], u_ref) for hv in np.unique(hs)}
+    xs0, xA0 = pm.layouts.split_lag(np.asarray(x0, float))
+    Ws = {hv: pm.w_solver(tab.gamma * hv, xs0, u_ref) for hv in np.unique(hs)}
     c = tab.c
     times = starts[:, None] + c[None, :] * np.append(hs, hs[-1])[:, None]  # stage times of each step (and one more)
     U, Wg = inputs(times.ravel())
@@ -376,7 +378,7 @@ def integrate_partitioned(pm: PartitionedModel, tableau: WTableau, x0: np.ndarra
                 b = bf if b is None else b + bf
         return pm.rhs(xs_, xA_, Uu[n, j], z, b, hA_)
 
-    xs, xA = x0[:nS].astype(float).copy(), x0[nS:].astype(float).copy()
+    xs, xA = xs0.copy(), xA0.copy()
     hA = pm.H @ xA  # carried along: the solve returns H v_A with v_A
     XS = np.zeros((t_out.size, nS))
     XA = np.zeros((t_out.size, pm.nA))
