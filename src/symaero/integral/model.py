@@ -61,7 +61,6 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..aero.flow import BODY_TO_GEOMETRY
-from ..casadi_tools import constant_matrix
 from ..aero.linear_uvlm import LinearUVLM, OutputSet
 from ..aero.steady import SteadyVLM
 from ..coupling.femspline import Spline, build_spline
@@ -69,17 +68,18 @@ from ..errors import ModelError
 from ..flight import atmosphere as isa
 from ..flight.atmosphere import G0  # noqa: F401  (the one definition, flight.atmosphere; re-exported)
 from ..flight.layout import SignalLayout
-from ..flight.loads import MonitorStation, monitor_station_matrix
-from ..flight.rigid_body import Engine
+from ..flight.loads import monitor_station_matrix
 from ..geometry.lattice import Lattice, build_lattice
 from ..model.definition import Model
 from ..structure.modes import ModalModel, free_free_modes
-from ..structure.stick import StructuralModel, build_structure
+from ..structure.stick import build_structure
 from .build_data import BuildData, Strategy, mass_properties
 from .database_loads import DatabaseQuasiSteady
 from .equations import CORE_OUTPUTS, equations
-from .layouts import PARAMETER_LAYOUT, SIX_DOF, build_layouts, node_rows, parameter_defaults
-from .wake_resolvent import resolvent_rows
+from .layouts import PARAMETER_LAYOUT, SIX_DOF, build_layouts, parameter_defaults
+from .stations import (accelerometers_of, drag_nodal_matrix, engines_of, monitor_stations,  # noqa: F401  (re-exported)
+                       thrust_nodal_matrix)
+from .wake_reduction import reduce_wake
 from .quasi_steady import QuasiSteadyAero
 
 
@@ -164,89 +164,6 @@ class IntegralOptions:
                 path = Path(model.path).resolve().parent / path
             t["aero_database"] = str(path)
         return cls(**{f.name: t[f.name] for f in dataclasses.fields(cls) if f.name in t})
-
-
-def engines_of(model: Model, cg: np.ndarray) -> list[Engine]:
-    """Engines of the ``[[engine]]`` tables, positions relative to the CG in body axes."""
-    out = []
-    for e in model.extra.get("engine", []):
-        pos = np.asarray(e["position"], float)
-        d = np.asarray(e["direction"], float)
-        items = [(e["name"], pos, d)]
-        if e["symmetric"]:
-            items.append((e["name"] + "_port", pos * [1, -1, 1], d * [1, -1, 1]))
-        for name, p, dd in items:
-            out.append(Engine(name, tuple(BODY_TO_GEOMETRY @ (p - cg)), tuple(BODY_TO_GEOMETRY @ dd)))
-    return out
-
-
-def accelerometers_of(model: Model, nodes: np.ndarray, cg: np.ndarray) -> list[tuple[str, np.ndarray, int]]:
-    """``(name, position relative to the CG in body axes, nearest g-set node)`` of the
-    ``[[accelerometer]]`` tables."""
-    out = []
-    for a in model.extra.get("accelerometer", []):
-        p = np.asarray(a["position"], float)
-        k = int(np.argmin(np.linalg.norm(nodes - p, axis=1)))
-        out.append((a["name"], BODY_TO_GEOMETRY @ (p - cg), k))
-    return out
-
-
-def monitor_stations(model: Model, structure: StructuralModel, cg: np.ndarray) -> list[MonitorStation]:
-    """Loads monitor stations of the ``[[monitor]]`` tables on the ``g``-set nodes.
-
-    Local load axes (Fig. 5.6): x along the beam towards the summed side, z normal to it
-    (geometry +z, or +y on a beam running along z), y = z x x.
-    """
-    nodes = structure.g_positions
-    beams = structure.node_beam()[structure.g_nodes]
-    out = []
-    ax = {"x": 0, "y": 1, "z": 2}
-    for ti, m in enumerate(model.extra.get("monitor", [])):
-        sel = beams == m["beam"]
-        if not np.any(sel):
-            raise ModelError(model.path, f"monitor[{ti}]", "beam", f"no structural beam named '{m['beam']}'")
-        k = ax[m["coordinate"]]
-        halves = [1.0, -1.0] if m["both_sides"] else [1.0]
-        for sgn in halves:
-            for s in m["stations"]:
-                st = sgn * s
-                side = m["side"]
-                if side == "auto":
-                    side = ("forward" if st < cg[0] else "aft") if k == 0 else "outboard"
-                c = nodes[:, k]
-                if side == "forward":
-                    outb = sel & (c < st)
-                    e_x = np.array([-1.0, 0, 0])
-                elif side == "aft":
-                    outb = sel & (c > st)
-                    e_x = np.array([1.0, 0, 0])
-                else:
-                    outb = sel & (sgn * c > s) if k == 1 else sel & (c > st)
-                    e_x = np.zeros(3)
-                    e_x[k] = sgn
-                if not np.any(outb):
-                    raise ModelError(model.path, f"monitor[{ti}]", "stations", f"no '{m['beam']}' node beyond station {st} m")
-                # station point on the beam axis: interpolate the beam nodes at the station coordinate
-                bn = nodes[sel]
-                o = np.argsort(bn[:, k])
-                half = bn[o]
-                if k == 1:
-                    half = half[np.sign(half[:, 1]) == sgn] if np.any(np.sign(half[:, 1]) == sgn) else half
-                pt = np.array([np.interp(st, half[:, k], half[:, i]) for i in range(3)])
-                pt[k] = st
-                n_ref = np.array([0.0, 1.0, 0.0]) if k == 2 else np.array([0.0, 0.0, 1.0])
-                e_z = n_ref - (n_ref @ e_x) * e_x
-                e_z /= np.linalg.norm(e_z)
-                # port stations of a mirrored beam: the mirror image of the starboard frame (left-
-                # handed; moments resolved as pseudo-vectors, :meth:`MonitorStation.matrix`), so a
-                # symmetric load gives equal loads on both sides, up-bending positive on each
-                e_y = np.cross(e_z, e_x) if sgn > 0 else np.cross(e_x, e_z)
-                name = f"{m['beam']}_{m['coordinate']}{st:g}".replace(".", "p").replace("-", "m")
-                out.append(MonitorStation(name, tuple(pt), np.vstack([e_x, e_y, e_z]), tuple(np.flatnonzero(outb))))
-    if model.extra.get("nastran") is not None:  # MONPNT1 stations of a Nastran-format model
-        from ..nastran.model import nastran_stations
-        out += nastran_stations(model, structure)
-    return out
 
 
 class IntegralModel:
@@ -339,27 +256,9 @@ class IntegralModel:
         self.S_mon = monitor_station_matrix(self.structure.g_positions, self.stations)
         self.engines = engines_of(model, self.cg)
         self.accelerometers = accelerometers_of(model, self.structure.g_positions, self.cg)
-        self.thrust_nodal = self._thrust_nodal_matrix(model)
-        area = self.lattice.area / self.lattice.area.sum()
-        share = np.zeros((6 * self.lattice.n_panels, 3))
-        for c in range(3):
-            share[c::6, c] = area
-        self.drag_nodal = np.asarray(self.G.T @ share)  # (6NG, 3) nodal loads per unit drag force
+        self.thrust_nodal = thrust_nodal_matrix(self.structure.g_positions, self.cg, self.engines)
+        self.drag_nodal = drag_nodal_matrix(self.G, self.lattice.area)
         self.n_surface = int(np.count_nonzero(~self.lattice.is_body))
-
-    def _thrust_nodal_matrix(self, model: Model) -> np.ndarray:
-        """(6NG, n_engines) nodal loads per unit thrust: force at the nearest structural node plus
-        the moment of its offset (geometry frame), so thrust enters the force summation (3.4.3)."""
-        nodes = self.structure.g_positions
-        out = np.zeros((SIX_DOF.size * nodes.shape[0], len(self.engines)))
-        D = BODY_TO_GEOMETRY
-        for j, e in enumerate(self.engines):
-            p = self.cg + D @ np.asarray(e.position)
-            d = D @ e.unit()
-            k = int(np.argmin(np.linalg.norm(nodes - p, axis=1)))
-            out[node_rows(k, "translation"), j] = d
-            out[node_rows(k, "rotation"), j] = np.cross(p - nodes[k], d)
-        return out
 
     # -- the UVLM part ----------------------------------------------------------------------
     def wake_step_and_length(self) -> tuple[float, float]:
@@ -384,7 +283,7 @@ class IntegralModel:
             uv = LinearUVLM(surf_model, speed=self.speed, wake_dx=dx, wake_length=length, mach=self.mach)
         if not np.allclose(uv.lattice.centre, lat.centre[ks]):
             raise RuntimeError("surface lattice of the UVLM differs from the full lattice")
-        rows6 = (6 * ks[:, None] + np.arange(6)[None, :]).ravel()
+        rows6 = (SIX_DOF.size * ks[:, None] + np.arange(SIX_DOF.size)[None, :]).ravel()
         Gs = self.G[rows6]  # (6NPs, 6NG)
         modes = {f"eta_{i + 1}": np.asarray(Gs @ self.Phi_E[:, i]).ravel() for i in range(self.nQ)}
         # gust input j: the disturbance velocity normal to lifting panel j (its collocation
@@ -395,7 +294,7 @@ class IntegralModel:
             g = np.zeros(3 * ks.size)
             g[3 * j:3 * j + 3] = nrm[j]
             gusts[f"w_{j}"] = g
-        inputs = uv.inputs(modes=modes or {"none": np.zeros(6 * ks.size)}, gusts=gusts)
+        inputs = uv.inputs(modes=modes or {"none": np.zeros(SIX_DOF.size * ks.size)}, gusts=gusts)
         Y = OutputSet(sp.csr_matrix(Gs.T), [f"P_g_{i}" for i in range(Gs.shape[1])])
         say(f"UVLM: {uv.n_panels} panels, {uv.n_wake} wake rings (dx = {dx:.2f} m, {length:.0f} m)")
         rfa = uv.rfa(inputs, Y)
@@ -420,56 +319,11 @@ class IntegralModel:
                              dataclasses.replace(self.options), self.lattice.centre.copy())
 
     def _reduce_wake(self, tol: float, say, projection: tuple[np.ndarray, np.ndarray] | None = None) -> None:
-        """Per-wake-column balanced truncation of the lag states (2.4.2), in place on the RFA.
-
-        The lag system ``x_A' = R x_A + [E1 E2 E1G] {etadot; etaddot; wdot}``, ``y = D x_A`` is
-        reduced column by column; the incremental form's steady part (``A0``...) is untouched,
-        so the static loads stay exact. The error is measured on the generalised loads
-        ``[Phi_R Phi_E]^T D`` over ``0 < k <= 2``.
-
-        ``projection = (W, V)`` of another mass case of the same aircraft is applied instead of
-        a new one: the inputs ``E1 = W_A D1 Phi``, ``E2 = W_A D2 Phi`` of any mode set lie in the
-        span of the gust inputs ``E1G = -W_A`` (a panel's normalwash), which the projection
-        was balanced for, and the outputs ``D`` (all nodal loads) do not depend on the modes.
-        """
-        from ..analysis.balanced import project
-        from ..analysis.column_balanced import column_projection
-        from ..analysis.systems import SparseStateSpace as LTI
-
-        rf = self.rfa
-        nE = self.nE
-        Bl = np.hstack([rf.E1[:, :nE], rf.E2[:, :nE], rf.E1G])
-        w = self.uvlm.wake
-        columns = [np.flatnonzero(w.column == c) for c in np.unique(w.column)]
-        sysf = LTI(sp.csr_matrix(rf.R), Bl, rf.D, np.zeros((rf.D.shape[0], Bl.shape[1])))
-        t0 = time.perf_counter()
-        if projection is None:
-            W, V, orders, _ = column_projection(sysf, columns, tol=tol)
-        else:
-            W, V = projection
-        self._projection = (W, V)
-        Ar, Br, Cr = project(sysf.A, sysf.B, sysf.C, W, V)
-        # error on the generalised loads over the band k <= 2 (semichord reduced frequency)
-        YD = np.hstack([self.Phi_R, self.Phi_E]).T @ rf.D  # generalised loads per lag state
-        YC = np.hstack([self.Phi_R, self.Phi_E]).T @ Cr
-        k = np.linspace(0.05, 2.0, 10)
-        omega = 2 * k * self.speed / self.model.reference.c
-        Rs = sp.csc_matrix(rf.R)
-        err = 0.0
-        for om in omega:
-            # few outputs, many inputs: the transposed system for the output rows, the wake's
-            # dense rows by Woodbury (a direct sparse LU fills in: wake_resolvent)
-            Z = resolvent_rows(Rs, YD, om)
-            Gf = Z.T @ Bl
-            Gr = YC @ np.linalg.solve(1j * om * np.eye(Ar.shape[0]) - Ar, Br)
-            err = max(err, float(np.abs(Gf - Gr).max() / np.abs(Gf).max()))
-        self.rfa = dataclasses.replace(rf, R=Ar, E1=np.hstack([Br[:, :nE], np.zeros((Ar.shape[0], rf.E1.shape[1] - nE))]),
-                                       E2=np.hstack([Br[:, nE:2 * nE], np.zeros((Ar.shape[0], rf.E2.shape[1] - nE))]),
-                                       E1G=Br[:, 2 * nE:], E2G=np.zeros((Ar.shape[0], rf.E1G.shape[1])), D=Cr)
-        self.wake_reduction = {"full_order": int(Rs.shape[0]), "reduced_order": int(Ar.shape[0]),
-                               "max_rel_error": err, "tol": tol, "seconds": time.perf_counter() - t0}
-        say(f"wake lag states reduced {Rs.shape[0]} -> {Ar.shape[0]} (column-balanced, tol {tol:g}; "
-            f"max relative error of the generalised loads {err:.2e} for k <= 2)")
+        """Per-wake-column balanced truncation of the lag states (:func:`.wake_reduction.reduce_wake`),
+        in place on the RFA (with ``projection``, that of another mass case)."""
+        self.rfa, self._projection, self.wake_reduction = reduce_wake(
+            self.rfa, self.uvlm.wake.column, np.hstack([self.Phi_R, self.Phi_E]), self.nE, self.speed,
+            self.model.reference.c, tol, say, projection)
 
     # -- layouts and build data ----------------------------------------------------------------
     def _build_layouts(self, control_names: list[str], output_names: list[str] | None = None) -> None:

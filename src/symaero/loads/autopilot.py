@@ -72,7 +72,7 @@ def rigid_jacobians(point) -> tuple[np.ndarray, np.ndarray, list[str], list[str]
     x = ca.MX.sym("x", m.state.size)
     u = ca.MX.sym("u", m.inputs.size)
     xdot = m.function(x=x, u=u, w=ca.DM(m.zero_disturbance()))["xdot"]
-    rigid = [i for i, n in enumerate(m.state.names) if n in m.eom.state.names[:12]]
+    rigid = m.layouts.rigid_rows  # the 12 rigid-body states (symaero.integral.layouts)
     J = ca.Function("J", [x, u], [ca.jacobian(xdot, x), ca.jacobian(xdot, u)])
     A, B = (np.asarray(v) for v in J(point.trim.x, point.trim.u))
     return A[np.ix_(rigid, rigid)], B[rigid], [m.state.names[i] for i in rigid], list(m.inputs.names)

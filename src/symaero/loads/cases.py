@@ -31,9 +31,8 @@ from typing import Iterable, Iterator, Sequence
 
 import numpy as np
 
+from ..flight.atmosphere import G0  # noqa: F401  (the one definition of the package)
 from ..flight.disturbance_fields import VortexPair
-
-G0 = 9.80665
 
 #: table 5.2 azimuths, deg
 DEFAULT_PSI_V = (30.0, 40.0, 50.0, 60.0, 70.0, 80.0, 90.0)
