@@ -78,7 +78,7 @@ def build_and_trim_cases(model: Model, args: argparse.Namespace, quiet: bool = F
     own masses), the models from the build cache unless ``--no-cache``."""
     import numpy as np
 
-    from ..integral.flight_point import PARAMETER_LAYOUT
+    from ..integral.layouts import PARAMETER_LAYOUT
     from ..integral.linearise import trim_integral
     from ..integral.mass_cases import build_mass_cases, select_mass_cases
     from ..integral.model import IntegralOptions, with_parameters

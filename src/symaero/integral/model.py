@@ -479,11 +479,8 @@ class IntegralModel:
         """Weights of the states in the eigenvector participation measure of the mode classifier:
         velocities per airspeed, elastic coordinates as their largest nodal translation over the
         half-span (rates also over the mode's circular frequency)."""
-        names = self.state.names
-        out = np.ones(len(names))
-        for i, n in enumerate(names):
-            if n in ("u", "v", "w"):
-                out[i] = 1.0 / speed
+        out = np.ones(self.state.size)
+        out[self.state["V_B"]] = 1.0 / speed
         half = 0.5 * self.model.reference.b
         for k in range(self.nE):
             trans = self.Phi_E[:, k].reshape(-1, SIX_DOF.size)[:, SIX_DOF["translation"]]
@@ -499,7 +496,9 @@ class IntegralModel:
 
     def full_state(self, x_equilibrium: np.ndarray) -> np.ndarray:
         """A state of :meth:`equilibrium_view` padded with the (zero) lag states."""
-        return np.concatenate([np.asarray(x_equilibrium, float), np.zeros(self.nA)])
+        x = self.state.zeros()
+        x[self.layouts.structural_slice] = x_equilibrium
+        return x
 
     def _equations(self, x, u, w, nA=None, lag_loads=None, p=None) -> dict:
         """Deprecated: :func:`.equations.equations` of :attr:`data` (``nA`` is ignored: the lag
@@ -514,7 +513,7 @@ class IntegralModel:
         """Disturbance input of a uniform vertical (upward) gust ``w`` and its rate: the normal
         components ``w n_z`` at the lifting panels."""
         nz = self.surface_normals()[:, 2]
-        return np.concatenate([w * nz, wdot * nz])
+        return self.disturbance.stack({"w_gust": w * nz, "w_gust_dot": wdot * nz})
 
     def surface_points(self) -> np.ndarray:
         """Collocation points of the lifting-surface panels (where the gust is evaluated); with
@@ -543,7 +542,7 @@ class IntegralModel:
         pts = body_points(self.surface_points(), self.cg)
         nb = self.surface_normals() @ BODY_TO_GEOMETRY  # geometry -> body (the matrix is its own inverse)
         wn, wnd = panel_normalwash(field, s["r_G"], s["Theta"], s["V_B"], s["omega_B"], pts, nb, t)
-        return ca.vertcat(wn, wnd)
+        return self.disturbance.stack({"w_gust": wn, "w_gust_dot": wnd}, symbolic=True)
 
     def field_function(self, field, parameters: ca.MX | None = None,
                        name: str = "integral_model_in_field") -> ca.Function:
