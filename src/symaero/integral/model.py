@@ -44,9 +44,12 @@ Where the parts live: :class:`IntegralModel` (this module) is the facade that bu
 file into the constants of :class:`~.build_data.BuildData` (:attr:`IntegralModel.data`: modes,
 spline, force summation, quasi-steady data, RFA form, the integration options as
 :class:`~.build_data.Strategy` flags); :func:`.equations.equations` is the model as one plain
-function of that data and ``(x, u, w, p)``; :mod:`.layouts` names the blocks of every vector
-(:attr:`IntegralModel.layouts`: state, inputs, disturbance, outputs, parameters ``p`` with units
-and defaults), which trim, linearisation, simulation and the partitioned integrator address by name.
+function of that data and ``(x, u, w, p)``, :mod:`.graphs` its CasADi graphs and jacobians;
+:mod:`.layouts` names the blocks of every vector (:attr:`IntegralModel.layouts`: state, inputs,
+disturbance, outputs, parameters ``p`` with units and defaults), which trim, linearisation,
+simulation and the partitioned integrator address by name. The model file's engines,
+accelerometers and monitor stations are placed on the structure by :mod:`.stations`; the wake
+reduction is :func:`.wake_reduction.reduce_wake`.
 """
 
 from __future__ import annotations
@@ -76,6 +79,7 @@ from ..structure.stick import build_structure
 from .build_data import BuildData, Strategy, mass_properties
 from .database_loads import DatabaseQuasiSteady
 from .equations import CORE_OUTPUTS, equations
+from .graphs import LazyJacobians, build_graphs, linearisation_from_core, model_functions
 from .layouts import PARAMETER_LAYOUT, SIX_DOF, build_layouts, parameter_defaults
 from .stations import (accelerometers_of, drag_nodal_matrix, engines_of, monitor_stations,  # noqa: F401  (re-exported)
                        thrust_nodal_matrix)
@@ -89,29 +93,6 @@ from .quasi_steady import QuasiSteadyAero
 #: aerodynamics", "Model 4: in addition unsteady aerodynamics"; Model 1 is rigid)
 from ..choices import INCREMENTAL_MODELS, INTEGRATIONS  # noqa: E402  (one list, also used by the CLI parser)
 
-
-
-class LazyJacobians(dict):
-    """The model's jacobian graphs by name, each built on first use from its builder.
-
-    The linearisation jacobian of a model with a long unreduced wake costs tens of seconds of AD
-    (the DC3's 2150 lag states: 46 s), and trim and simulation never need it; it is built only
-    when :func:`~symaero.integral.linearise.linearise_integral` first asks. ``on_build(name, f)``
-    (the build cache) is told of every graph built here. ``name in jacobians``: already built.
-    """
-
-    def __init__(self, built: dict | None = None, builders: dict | None = None) -> None:
-        super().__init__(built or {})
-        self.builders: dict = dict(builders or {})
-        self.on_build = None
-
-    def __missing__(self, name: str):
-        if name not in self.builders:
-            raise KeyError(name)
-        f = self[name] = self.builders[name]()
-        if self.on_build is not None:
-            self.on_build(name, f)
-        return f
 
 
 @dataclass(frozen=True)
@@ -185,6 +166,18 @@ class IntegralModel:
         Mach number of the influence matrices (Prandtl-Glauert; a build constant, default
         ``speed / a(altitude)``). The lag system is exact at any speed and altitude of the state
         (:mod:`.flight_point`); ``speed`` is its reference speed ``V0``.
+    aero
+        :class:`AeroConstants` of another mass case of the same aircraft (built once).
+
+    Attributes
+    ----------
+    data
+        :class:`~.build_data.BuildData`: the constants the equations are made of.
+    layouts
+        :class:`~.layouts.IntegralLayouts` (``state``, ``inputs``, ``disturbance``, ``outputs``
+        are its layouts; ``parameters`` that of ``p``, ``parameter_defaults`` its values).
+    core, core_lag, jacobians, function, parametric
+        The graphs (:mod:`.graphs`).
     """
 
     def __init__(self, model: Model, speed: float, altitude: float, options: IntegralOptions | None = None,
@@ -366,52 +359,12 @@ class IntegralModel:
         return self.layouts.outputs
 
     def _build_function(self) -> None:
-        """The graph: :attr:`core` ``(x, u, w, p)`` and :attr:`core_lag` ``(x_s, u, L, p)`` (the
-        partitioned form, lag and gust loads ``L`` as an input), from :func:`.equations.equations`."""
+        """The graphs :attr:`core` ``(x, u, w, p)``, :attr:`core_lag` ``(x_s, u, L, p)`` and their
+        jacobians from the build data (:func:`.graphs.build_graphs`)."""
         self._build_layouts(self.qs.control_names)
-        lay = self.layouts
-        x = lay.state.symbol("x")
-        u = lay.inputs.symbol("u")
-        w = lay.disturbance.symbol("w")
-        p = lay.parameters.symbol("p")
-        ex = equations(self.data, x, u, w, p)
-        self.layouts = self.data.layouts = lay = lay.with_outputs(ex["y_names"])
-        core = ca.Function("integral_core", [x, u, w, p], [ex[k] for k in CORE_OUTPUTS], ["x", "u", "w", "p"],
-                           list(CORE_OUTPUTS))
-        xs = lay.structural.symbol("x_s")
-        L = ca.MX.sym("L", self.Phi_R.shape[0])
-        w0 = ca.DM(self.zero_disturbance())
-        el = equations(self.data, ca.vertcat(xs, ca.DM.zeros(lay.n_lag)), u, w0, p, lag_loads=L)
-        core_lag = ca.Function("integral_core_lag", [xs, u, L, p], [el["xdot"], el["y"], el["etadd"]],
-                               ["x_s", "u", "L", "p"], ["xs_dot", "y", "etadd"])
-        # the jacobians the analyses need, by AD of the inline graph (through a call of a saved
-        # Function, AD is several times slower): the partitioned part now, the linearisation in
-        # still air when first needed (LazyJacobians)
-        e0 = equations(self.data, x, u, w0, p)
-        sl = lay.structural.split(xs)
-        f_lag = ca.vertcat(el["xdot"], sl["eta_dot"], el["etadd"]) if "eta_dot" in sl else el["xdot"]
-        jac_lag = ca.Function("integral_jacobian_lag", [xs, u, L, p], [ca.jacobian(f_lag, xs), ca.jacobian(f_lag, L)],
-                              ["x_s", "u", "L", "p"], ["J_xs", "J_L"])
-        self._set_functions(core, core_lag, LazyJacobians({"lag": jac_lag}, {"linearisation": lambda: self._linearisation_function(
-            x, u, p, e0["xdot"], e0["y"], e0["F_total"], e0["M_total"])}))
-
-    def _linearisation_function(self, x, u, p, xdot, y, F, M) -> ca.Function:
-        """``(x, u, p) -> A, B, C, D, Lx, Lu`` of expressions of the model in still air (outputs
-        ``{x_rigid; y}``, loads ``{F_total; M_total}``)."""
-        y0 = ca.vertcat(x[self.layouts.rigid_rows], y)
-        loads = ca.vertcat(F, M)
-        return ca.Function("integral_linearisation", [x, u, p],
-                           [ca.jacobian(xdot, x), ca.jacobian(xdot, u), ca.jacobian(y0, x), ca.jacobian(y0, u),
-                            ca.jacobian(loads, x), ca.jacobian(loads, u)], ["x", "u", "p"], ["A", "B", "C", "D", "Lx", "Lu"])
-
-    def _linearisation_from_core(self) -> ca.Function:
-        """The linearisation jacobian by AD through a call of :attr:`core` (a model loaded from the
-        cache whose entry does not hold it yet)."""
-        x = ca.MX.sym("x", self.state.size)
-        u = ca.MX.sym("u", self.inputs.size)
-        p = ca.MX.sym("p", self.parameters.size)
-        ex = dict(zip(CORE_OUTPUTS, self.core(x, u, ca.DM(self.zero_disturbance()), p)))
-        return self._linearisation_function(x, u, p, ex["xdot"], ex["y"], ex["F_total"], ex["M_total"])
+        core, core_lag, jacobians, y_names = build_graphs(self.data)
+        self.layouts = self.data.layouts = self.layouts.with_outputs(y_names)
+        self._set_functions(core, core_lag, jacobians)
 
     def _set_functions(self, core: ca.Function, core_lag: ca.Function, jacobians: dict[str, ca.Function]) -> None:
         """Install the two core graphs and their jacobians (built or loaded from the cache) and the
@@ -419,15 +372,8 @@ class IntegralModel:
         :attr:`parametric` ``(x, u, w, p) -> (xdot, y)``."""
         self.core, self.core_lag = core, core_lag
         self.jacobians = jacobians if isinstance(jacobians, LazyJacobians) else LazyJacobians(jacobians)
-        self.jacobians.builders.setdefault("linearisation", self._linearisation_from_core)
-        x = ca.MX.sym("x", self.state.size)
-        u = ca.MX.sym("u", self.inputs.size)
-        w = ca.MX.sym("w", self.disturbance.size)
-        p = ca.MX.sym("p", self.parameters.size)
-        out = core(x, u, w, p)
-        self.parametric = ca.Function("integral_model_p", [x, u, w, p], [out[0], out[1]], ["x", "u", "w", "p"], ["xdot", "y"])
-        out0 = core(x, u, w, ca.DM(self.parameter_defaults))
-        self.function = ca.Function("integral_model", [x, u, w], [out0[0], out0[1]], ["x", "u", "w"], ["xdot", "y"])
+        self.jacobians.builders.setdefault("linearisation", lambda: linearisation_from_core(self.core, self.layouts))
+        self.parametric, self.function = model_functions(core, self.layouts, self.parameter_defaults)
 
     def linearisation_jacobians(self, x: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, ...]:
         """``A, B, C, D, Lx, Lu`` of :func:`symaero.flight.trim.linearise` at ``(x, u)`` in still
