@@ -102,7 +102,7 @@ class PartitionedModel:
         Phi = np.hstack([m.Phi_R, m.Phi_E])
         self.nz = nz = Phi.shape[1]
         Qz = Phi @ np.linalg.inv(Phi.T @ Phi)  # Phi^T Qz = I: nodal loads with generalised forces z
-        self.flexible = m.nE > 0 and m.options.structure == "flexible"
+        self.flexible = m.data.strategy.dynamic  # elastic modes with their dynamics in the state
         nE = m.nE if self.flexible else 0
         xs = lay.structural.symbol("x_s")
         z = ca.MX.sym("z", nz)
