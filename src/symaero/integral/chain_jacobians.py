@@ -38,7 +38,8 @@ import numpy as np
 import scipy.sparse as sp
 
 from . import flight_point as fp
-from .model import LAG_OUTPUTS, IntegralModel
+from .graphs import LAG_OUTPUTS
+from .model import IntegralModel
 
 #: forward directions per sweep of :func:`partitioned_jacobian` (16-64 cost the same to within 10 %)
 DIRECTIONS = 32
