@@ -23,6 +23,12 @@ simulate 5 s      18.6 / 9.3-9.5        9.5 / 3.5-3.9         before 4.0-4.1, af
 envelope setup    10.3 / 9.4 (no cache) 6.5 / 1.8-2.0         before 4.1-4.2, after 2.0
 ================  ====================  ====================  ==================================
 
+After merging main's integral-model split (final run, load 2.3-2.8): trim miss 11.1 s, hits
+1.8-2.2 s; linearise 11.2 / 3.0-3.6 s; simulate 5 s 12.4 / 4.5-4.9 s; envelope setup 9.6 /
+2.2-2.8 s. ``symaero envelope generic_transport --psi-v 70 --gamma-v 0 --dz-v 0 --autopilot both``
+twice (load 2.2): setup (sweep time less the two cases) 6.7 s on the miss, 2.3 s on the hit; the
+rest of its 45-60 s is the report's figures.
+
 Hits interleaved (``base``/``new`` alternately, the same moment, load 3.9-4.7): trim 3.5/3.9 ->
 2.1/2.6, linearise 21.7/21.0 -> 4.3/3.3, simulate 9.1/9.3 -> 4.8/6.0. A run at load 3.2-3.4 gave
 trim 1.3-1.8, linearise 2.4-2.9 s. Of a simulate hit (in process, load 4.5): imports 0.8 s,
