@@ -307,10 +307,11 @@ def test_trim_lift_equals_weight(dc3_trim):
 
 def test_free_free_structure_carries_no_net_load_in_trim(dc3_trim):
     import casadi as ca
+    from symaero.integral.equations import equations
     from symaero.structure.modes import rigid_modes
     im = dc3_trim.model
     x, u, w = (ca.MX.sym(n, k) for n, k in (("x", im.state.size), ("u", im.inputs.size), ("w", im.disturbance.size)))
-    f = ca.Function("L", [x, u, w], [im._equations(x, u, w, im.nA)["L_g"]])
+    f = ca.Function("L", [x, u, w], [equations(im.data, x, u, w, ca.DM(im.parameter_defaults))["L_g"]])
     L = np.asarray(f(dc3_trim.trim.x, dc3_trim.trim.u, im.zero_disturbance())).ravel()
     R = rigid_modes(im.structure.g_positions, im.cg, body_axes=False)
     res = R.T @ L

@@ -78,7 +78,7 @@ from ..structure.modes import ModalModel, free_free_modes
 from ..structure.stick import build_structure
 from .build_data import BuildData, Strategy, mass_properties
 from .database_loads import DatabaseQuasiSteady
-from .equations import CORE_OUTPUTS, equations
+from .equations import CORE_OUTPUTS
 from .graphs import LAG_OUTPUTS, LazyJacobians, build_graphs, linearisation_from_core, model_functions
 from .layouts import PARAMETER_LAYOUT, SIX_DOF, build_layouts, parameter_defaults
 from .stations import (accelerometers_of, drag_nodal_matrix, engines_of, monitor_stations,  # noqa: F401  (re-exported)
@@ -461,11 +461,6 @@ class IntegralModel:
         x = self.state.zeros()
         x[self.layouts.structural_slice] = x_equilibrium
         return x
-
-    def _equations(self, x, u, w, nA=None, lag_loads=None, p=None) -> dict:
-        """Deprecated: :func:`.equations.equations` of :attr:`data` (``nA`` is ignored: the lag
-        rows are formed unless ``lag_loads`` is given; ``p`` default :attr:`parameter_defaults`)."""
-        return equations(self.data, x, u, w, ca.DM(self.parameter_defaults) if p is None else p, lag_loads)
 
     # -- convenience ---------------------------------------------------------------------------
     def zero_disturbance(self) -> np.ndarray:

@@ -134,7 +134,7 @@ class SweepModel:
         t = ca.MX.sym("t")
         p = ca.MX.sym("p", N_PARAMETERS)
         w = m.field_disturbance(symbolic_pair(p, self.altitude, config.ageing), ca.vertcat(xs, ca.DM.zeros(pm.nA)), t)
-        self.field = ca.Function("wake_field", [xs, t, p], [ca.mtimes(ca.DM(pm.Cg), w), w[pm.nw:], w],
+        self.field = ca.Function("wake_field", [xs, t, p], [ca.mtimes(ca.DM(pm.Cg), w), w[m.disturbance["w_gust_dot"]], w],
                                  ["x_s", "t", "p"], ["z_gust", "wdot", "w"])
         # buffers sized by the graph itself (z_gust: {Phi^T A0G w; Phi^T A1G wdot}, 2 nz rows)
         self._fio = [np.zeros(self.field.nnz_in(k)) for k in range(3)] + [np.zeros(self.field.nnz_out(k)) for k in range(3)]
@@ -151,7 +151,7 @@ class SweepModel:
         # trim outputs in still air (the increments' reference)
         x0 = np.asarray(self.point.trim.x, float)
         u0 = np.asarray(self.point.trim.u, float)
-        self.y_trim = np.asarray(pm.f_y(x0[:pm.nS], u0, np.zeros(pm.Phi.shape[0]))).ravel()
+        self.y_trim = np.asarray(pm.f_y(m.layouts.split_lag(x0)[0], u0, np.zeros(pm.Phi.shape[0]))).ravel()
         self.output_names = list(m.outputs.names)
         # outputs of many samples: the graph without the station block, then S_mon L_g as one
         # product (the station block is most of the output graph's cost)
