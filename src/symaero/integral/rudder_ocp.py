@@ -69,6 +69,8 @@ from .worst_case import KAPPA, signed
 LAG_TOL = 1e-4
 #: candidate orders of the balanced truncation (the smallest that meets LAG_TOL is taken)
 LAG_ORDERS = (4, 6, 8, 12, 16, 20, 24, 32, 40, 48, 64, 80, 96, 128)
+#: IPOPT's constraint violation tolerance (scaled continuity defects, rate-node defects over the travel)
+CONSTR_VIOL_TOL = 1e-9
 #: at most this many active-time-point solves (phase 2)
 ACTIVE_PASSES = 3
 
@@ -78,11 +80,14 @@ class ReducedRudderModel:
     """The NLP's model: ``x = {x_s; xi}`` (rigid/elastic states, balanced lag states).
 
     ``rhs(x, delta)`` (``delta`` the rudder increment, rad) and ``load(x, delta)`` are CasADi Functions;
-    ``x0`` the trim state; ``J0`` the exact jacobian ``d rhs / dx`` at the trim.
+    ``rhs_jac`` and ``load_jac`` add their exact jacobians in ``x`` and ``delta`` (AD of the inline graph,
+    unit seeds); ``x0`` the trim state; ``J0`` the exact jacobian ``d rhs / dx`` at the trim.
     """
 
     rhs: ca.Function
     load: ca.Function
+    rhs_jac: ca.Function
+    load_jac: ca.Function
     x0: np.ndarray
     J0: np.ndarray
     n_full: int
@@ -168,6 +173,14 @@ def _load_row(point: IntegralTrim, load: str) -> np.ndarray:
     return np.asarray(J(point.trim.x[:pm.nS], point.trim.u, np.zeros(L.shape[0]))).ravel()
 
 
+def _lag_graph(m, xs, u, L) -> dict:
+    """``xdot, y, etadd`` of :meth:`IntegralModel.lag_equations`, with the model's ``core_lag`` graph inlined
+    (its expressions instead of a call node: AD of the inline graph is several times faster, and the
+    outputs not asked for are pruned)."""
+    out = m.core_lag.call([xs, u, L, ca.DM(m.parameter_defaults)], True, False)
+    return dict(zip(("xdot", "y", "etadd"), out))
+
+
 def reduced_model(point: IntegralTrim, load: str, W: np.ndarray, V: np.ndarray, hsv: np.ndarray, lag_error: float,
                   control: str = "rudder") -> ReducedRudderModel:
     """The NLP's model: the model's rigid/elastic expressions with the lag states ``x_A = x_A,trim + V xi``
@@ -195,7 +208,7 @@ def reduced_model(point: IntegralTrim, load: str, W: np.ndarray, V: np.ndarray, 
     else:
         lagL = ca.DM.zeros(pm.Phi.shape[0])
     z = ca.mtimes(ca.DM(pm.Phi.T), lagL) / s
-    ex = m.lag_equations(xs, u, ca.mtimes(ca.DM(Qz), z))
+    ex = _lag_graph(m, xs, u, ca.mtimes(ca.DM(Qz), z))
     xs_dot = ex["xdot"]
     rhs = [xs_dot]
     if r:
@@ -207,15 +220,18 @@ def reduced_model(point: IntegralTrim, load: str, W: np.ndarray, V: np.ndarray, 
         rhs.append(s * (ca.DM(W.T @ RA0) + ca.mtimes(ca.DM(Ar), xi) + ca.mtimes(ca.DM(B1), ed))
                    + ca.mtimes(ca.DM(B2), ex["etadd"]))
     xdot = ca.vertcat(*rhs)
-    y = m.lag_equations(xs, u, lagL / s)["y"][k]
+    y = _lag_graph(m, xs, u, lagL / s)["y"][k]
     f = ca.Function("rudder_rhs", [x, d], [xdot], ["x", "delta"], ["xdot"])
     g = ca.Function("rudder_load", [x, d], [y], ["x", "delta"], ["y"])
+    xd = ca.vertcat(x, d)
+    fj = ca.Function("rudder_rhs_jac", [x, d], [xdot, ca.jacobian(xdot, xd)], ["x", "delta"], ["xdot", "J"])
+    gj = ca.Function("rudder_load_jac", [x, d], [y, ca.jacobian(y, xd)], ["x", "delta"], ["y", "J"])
     xr0 = np.concatenate([x0[:nS], np.zeros(r)])
     if nA and r:
         xr0[nS:] = 0.0  # xi = 0 is x_A = x_A,trim
     J0 = np.asarray(ca.Function("J0", [x, d], [ca.jacobian(xdot, x)])(xr0, 0.0))
     names = m.state.names[:nS] + [f"xi_{i + 1}" for i in range(r)]
-    return ReducedRudderModel(f, g, xr0, J0, m.state.size, nA, r, lag_error, hsv, names)
+    return ReducedRudderModel(f, g, fj, gj, xr0, J0, m.state.size, nA, r, lag_error, hsv, names)
 
 
 def interval_function(rm: ReducedRudderModel, dt: float, steps: int) -> ca.Function:
@@ -245,6 +261,220 @@ def interval_function(rm: ReducedRudderModel, dt: float, steps: int) -> ca.Funct
     drow = dk + rk * h * ca.DM(np.arange(steps)).T
     X, Yk = acc(xk, drow, ca.repmat(rk, 1, steps))
     return ca.Function("interval", [xk, dk, rk], [X[:, -1], Yk], ["x_k", "delta_k", "r_k"], ["x_next", "y"])
+
+
+def interval_tangent_function(rm: ReducedRudderModel, dt: float, steps: int) -> ca.Function:
+    """``Ft(x_k, delta_k, r_k) -> (x_(k+1), T, y, dy)``: :func:`interval_function` with the exact tangents of
+    the discrete steps, ``T = d x_(k+1) / d(x_k, delta_k, r_k)`` (n, n + 2) and ``dy`` (steps, n + 2) the
+    load samples' rows. The stage equations are differentiated with ``W`` fixed (as in
+    :mod:`.sensitivity`): ``dU_i = W^-1 (h (f_x dY_i + f_delta ddelta_i) + sum_j g_ij dU_j)``; the stage
+    jacobians come from the inline graph with unit seeds, and the tangent columns are dense matrix
+    products (much cheaper than CasADi's directional derivatives of the chain with dense seeds)."""
+    tab = ROS34PW2
+    h = dt / steps
+    n = rm.x0.size
+    nw = n + 2
+    Winv = ca.DM(np.linalg.inv(np.eye(n) - tab.gamma * h * rm.J0))
+    x = ca.MX.sym("x", n)
+    T = ca.MX.sym("T", n, nw)
+    d = ca.MX.sym("delta")
+    rate = ca.MX.sym("rate")
+    dd = ca.MX.sym("ddelta", 1, nw)  # d delta(t_n) / d(x_k, delta_k, r_k)
+    deg = np.pi / 180
+    c = tab.c
+    er = ca.DM.zeros(1, nw)
+    er[0, n + 1] = 1.0
+    U: list = []
+    dU: list = []
+    for j in range(tab.stages):
+        Y = x + sum(tab.a[j, l] * U[l] for l in range(j) if tab.a[j, l])
+        dY = T + sum(tab.a[j, l] * dU[l] for l in range(j) if tab.a[j, l])
+        fj, Jj = rm.rhs_jac(Y, deg * (d + rate * c[j] * h))
+        dfj = ca.mtimes(Jj[:, :n], dY) + deg * ca.mtimes(Jj[:, n], dd + c[j] * h * er)
+        U.append(ca.mtimes(Winv, h * fj + sum(tab.g[j, l] * U[l] for l in range(j) if tab.g[j, l])))
+        dU.append(ca.mtimes(Winv, h * dfj + sum(tab.g[j, l] * dU[l] for l in range(j) if tab.g[j, l])))
+    x1 = x + sum(tab.m[j] * U[j] for j in range(tab.stages))
+    T1 = T + sum(tab.m[j] * dU[j] for j in range(tab.stages))
+    y1, Jy = rm.load_jac(x1, deg * (d + rate * h))
+    dy1 = ca.mtimes(Jy[:, :n], T1) + deg * Jy[:, n] * (dd + h * er)
+    step = ca.Function("ros34pw2_step_tangent", [x, T, d, rate, dd], [x1, T1, y1, dy1])
+    acc = step.mapaccum("steps_tangent", steps, 2)
+    xk = ca.MX.sym("x_k", n)
+    dk = ca.MX.sym("delta_k")
+    rk = ca.MX.sym("r_k")
+    T0 = ca.horzcat(ca.DM.eye(n), ca.DM.zeros(n, 2))
+    jr = np.arange(steps) * h
+    drow = dk + rk * ca.DM(jr).T
+    ddrow = ca.DM.zeros(1, nw * steps)
+    for i in range(steps):
+        ddrow[0, i * nw + n] = 1.0
+        ddrow[0, i * nw + n + 1] = jr[i]
+    X, TT, Yk, dYk = acc(xk, T0, drow, ca.repmat(rk, 1, steps), ddrow)
+    return ca.Function("interval_tangent", [xk, dk, rk], [X[:, -1], TT[:, -nw:], Yk, ca.reshape(dYk, nw, steps).T],
+                       ["x_k", "delta_k", "r_k"], ["x_next", "T", "y", "dy"])
+
+
+class _ShootingJacobian(ca.Callback):
+    """Sparse jacobians ``d g / d w`` and ``d y / d w`` of :class:`_Shooting` (from the interval tangents)."""
+
+    def __init__(self, owner: "_Shooting", name: str, opts: dict) -> None:
+        ca.Callback.__init__(self)
+        self.o = owner
+        self.construct(name, opts)
+
+    def get_n_in(self) -> int:
+        return 3
+
+    def get_n_out(self) -> int:
+        return 2
+
+    def get_sparsity_in(self, i: int) -> ca.Sparsity:
+        return ca.Sparsity.dense([self.o.nvar, self.o.ng, self.o.ny][i], 1)
+
+    def get_sparsity_out(self, i: int) -> ca.Sparsity:
+        return self.o.jac_sparsity[i]
+
+    def eval(self, arg):
+        return list(self.o.jacobians(np.asarray(arg[0]).ravel()))
+
+
+class _Shooting(ca.Callback):
+    """``w -> (g, y)``: the continuity and rate-node constraints and the load samples of the multiple-shooting
+    NLP (decisions ``w = {vec xi_X (n, N), delta (N), r (N)}``, node states ``X_k = X_ref,k + S xi_k``), with
+    the exact jacobian (:class:`_ShootingJacobian`) for IPOPT."""
+
+    def __init__(self, F: ca.Function, Ft: ca.Function, x0: np.ndarray, Xref: np.ndarray, S: np.ndarray, N: int,
+                 M: int, dt: float, travel: float) -> None:
+        ca.Callback.__init__(self)
+        self.F, self.Ft, self.Fm = F, Ft, F.map(N)
+        self.x0, self.Xref, self.S, self.N, self.M, self.dt, self.travel = x0, Xref, S, N, M, dt, travel
+        n = self.n = x0.size
+        self.nvar = n * N + 2 * N
+        self.ng = n * N + N
+        self.ny = N * M
+        self.jac_evals = 0
+        self.jac_seconds = 0.0
+        self.jac_sparsity = self._patterns()
+        self._vcache: tuple = (None, None)
+        self._jcache: tuple = (None, None)
+        self.construct("rudder_shooting", {})
+
+    def _split(self, w: np.ndarray):
+        n, N = self.n, self.N
+        Xi = w[:n * N].reshape(N, n)
+        X = self.Xref + Xi * self.S[None, :]
+        D = w[n * N:n * N + N]
+        R = w[n * N + N:]
+        Xs = np.vstack([self.x0[None, :], X[:-1]])
+        Ds = np.concatenate([[0.0], D[:-1]])
+        return X, D, R, Xs, Ds
+
+    def get_n_in(self) -> int:
+        return 1
+
+    def get_n_out(self) -> int:
+        return 2
+
+    def get_sparsity_in(self, i: int) -> ca.Sparsity:
+        return ca.Sparsity.dense(self.nvar, 1)
+
+    def get_sparsity_out(self, i: int) -> ca.Sparsity:
+        return ca.Sparsity.dense([self.ng, self.ny][i], 1)
+
+    def values(self, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        key = w.tobytes()
+        if self._vcache[0] == key:
+            return self._vcache[1]
+        X, D, R, Xs, Ds = self._split(w)
+        Xe, Y = self.Fm(Xs.T, Ds[None, :], R[None, :])
+        defect = (np.asarray(Xe).T - X) / self.S[None, :]
+        rate_def = (D - Ds - R * self.dt) / self.travel
+        out = np.concatenate([defect.ravel(), rate_def]), np.asarray(Y).reshape(self.N, self.M).ravel()
+        self._vcache = (key, out)
+        return out
+
+    def eval(self, arg):
+        g, y = self.values(np.asarray(arg[0]).ravel())
+        return [g, y]
+
+    def _blocks(self):
+        """Row/column index blocks of the jacobians (the same for the pattern and the values)."""
+        n, N, M = self.n, self.N, self.M
+        xcol = lambda k: n * k + np.arange(n)  # noqa: E731  xi_(k+1)'s columns
+        dcol, rcol = n * N, n * N + N
+        return xcol, dcol, rcol
+
+    def _patterns(self) -> list:
+        n, N, M = self.n, self.N, self.M
+        out = []
+        for J in self._assemble(np.ones((N, n, n + 2)), np.ones((N, M, n + 2))):
+            J = J.tocoo()
+            out.append(ca.Sparsity.triplet(J.shape[0], J.shape[1], J.row.tolist(), J.col.tolist()))
+        return out
+
+    def _assemble(self, T: np.ndarray, dY: np.ndarray):
+        import scipy.sparse as sp
+
+        n, N, M, S = self.n, self.N, self.M, self.S
+        xcol, dcol, rcol = self._blocks()
+        rg, cg, vg, ry, cy, vy = [], [], [], [], [], []
+
+        def put(rows, cols, vals, R_, C_, V_):
+            rr, cc = np.meshgrid(rows, cols, indexing="ij")
+            R_.append(rr.ravel())
+            C_.append(cc.ravel())
+            V_.append(np.asarray(vals).ravel())
+
+        for k in range(N):
+            rows = n * k + np.arange(n)
+            yrows = M * k + np.arange(M)
+            if k:
+                put(rows, xcol(k - 1), T[k][:, :n] * S[None, :] / S[:, None], rg, cg, vg)
+                put(rows, [dcol + k - 1], T[k][:, n] / S, rg, cg, vg)
+                put(yrows, xcol(k - 1), dY[k][:, :n] * S[None, :], ry, cy, vy)
+                put(yrows, [dcol + k - 1], dY[k][:, n], ry, cy, vy)
+            put(rows, xcol(k), -np.eye(n), rg, cg, vg)
+            put(rows, [rcol + k], T[k][:, n + 1] / S, rg, cg, vg)
+            put(yrows, [rcol + k], dY[k][:, n + 1], ry, cy, vy)
+            # rate rows: (delta_k - delta_(k-1) - r_k dt) / travel
+            rr = n * N + k
+            put([rr], [dcol + k], 1.0 / self.travel, rg, cg, vg)
+            if k:
+                put([rr], [dcol + k - 1], -1.0 / self.travel, rg, cg, vg)
+            put([rr], [rcol + k], -self.dt / self.travel, rg, cg, vg)
+        cat = np.concatenate
+        Jg = sp.csc_matrix((cat(vg), (cat(rg), cat(cg))), shape=(self.ng, self.nvar))
+        Jy = sp.csc_matrix((cat(vy), (cat(ry), cat(cy))), shape=(self.ny, self.nvar))
+        return Jg, Jy
+
+    def jacobians(self, w: np.ndarray) -> tuple[ca.DM, ca.DM]:
+        key = w.tobytes()
+        if self._jcache[0] == key:  # IPOPT's jac_g and grad_f at the same point
+            return self._jcache[1]
+        t0 = time.perf_counter()
+        X, D, R, Xs, Ds = self._split(w)
+        T, dY = [], []
+        for k in range(self.N):
+            _, Tk, _, dYk = self.Ft(Xs[k], Ds[k], R[k])
+            T.append(np.asarray(Tk))
+            dY.append(np.asarray(dYk))
+        out = []
+        for J, sp_ in zip(self._assemble(np.array(T), np.array(dY)), self.jac_sparsity):
+            J.sort_indices()
+            if J.nnz != sp_.nnz():
+                raise RuntimeError("shooting jacobian: structure changed")
+            out.append(ca.DM(sp_, J.data))
+        self.jac_evals += 1
+        self.jac_seconds += time.perf_counter() - t0
+        self._jcache = (key, (out[0], out[1]))
+        return out[0], out[1]
+
+    def has_jacobian(self) -> bool:
+        return True
+
+    def get_jacobian(self, name, inames, onames, opts):
+        self._jac = _ShootingJacobian(self, name, opts)  # kept alive with the callback
+        return self._jac
 
 
 @dataclass
@@ -297,50 +527,37 @@ def solve_rudder_ocp(point: IntegralTrim, load: str, sense: str, duration: float
     scale = max(float(np.max(np.abs(Y0 - y_trim))), 1e-9 * max(abs(y_trim), 1.0))
     rho = KAPPA / scale
     S = np.maximum(np.ptp(Xs, axis=0), 1e-6 * (1.0 + np.abs(rm.x0)))
-    # decisions: xi_X (n, N) scaled node states 1..N, delta (N,) deg, r (N,) deg/s
-    Xi = ca.MX.sym("xi_X", n, nodes)
-    D = ca.MX.sym("delta", nodes)
-    R = ca.MX.sym("r", nodes)
-    Xref = ca.DM(Xs[1:].T)
-    Sd = ca.DM(S)
-    Xn = Xref + ca.repmat(Sd, 1, nodes) * Xi
-    Xstart = ca.horzcat(ca.DM(rm.x0), Xn[:, :-1])
-    Dstart = ca.vertcat(0.0, D[:-1])
-    Fm = F.map(nodes)
-    Xend, Yall = Fm(Xstart, Dstart.T, R.T)
-    defect = (Xend - Xn) / ca.repmat(Sd, 1, nodes)
-    rate_defect = (D - Dstart - R * dt) / travel
-    g = ca.vertcat(ca.vec(defect), rate_defect)
-    yv = ca.vec(Yall)  # samples in time order (interval-major)
+    # decisions w = {vec xi_X (n, N), delta (N) deg, r (N) deg/s}; node states X_k = X_ref,k + S xi_k
+    Ft = interval_tangent_function(rm, dt, M)
+    shoot = _Shooting(F, Ft, rm.x0, Xs[1:], S, nodes, M, dt, travel)
+    w = ca.MX.sym("w", shoot.nvar)
+    g, yv = shoot(w)
     sv = {"max": yv, "min": -yv, "abs": ca.vertcat(yv, -yv)}[sense]
     c0 = float(np.max(s0))
     ks = c0 + ca.logsumexp(rho * (sv - c0)) / rho
-    w = ca.vertcat(ca.vec(Xi), D, R)
     lbw = np.concatenate([np.full(n * nodes, -np.inf), np.full(nodes, -travel), np.full(nodes, -rate)])
     ubw = -lbw
     opts = {"ipopt.hessian_approximation": "limited-memory", "ipopt.max_iter": max_iter, "ipopt.tol": tol,
-            "ipopt.constr_viol_tol": 1e-9, "ipopt.print_level": 0, "ipopt.sb": "yes", "print_time": False}
+            "ipopt.constr_viol_tol": CONSTR_VIOL_TOL, "ipopt.print_level": 0, "ipopt.sb": "yes", "print_time": False}
     wstart = np.concatenate([np.zeros(n * nodes), p0, r0])
-    samples = ca.Function("samples", [w], [yv])
     iters = 0
     stats = []
-    tb = time.perf_counter()
     sol_ks = ca.nlpsol("rudder_ks", "ipopt", {"x": w, "f": -(ks - c0) / scale, "g": g}, opts)
-    say(f"IPOPT, phase 1 (KS aggregate); nlpsol built in {time.perf_counter() - tb:.2f} s")
+    say("IPOPT, phase 1 (KS aggregate)")
     res = sol_ks(x0=wstart, lbx=lbw, ubx=ubw, lbg=0, ubg=0)
     st = sol_ks.stats()
-    say(str({k: (v, st.get("n_call_" + k[7:])) for k, v in st.items() if k.startswith("t_wall")}))
     iters += st["iter_count"]
     stats.append(("ks", st["return_status"], st["iter_count"]))
     best_w = np.asarray(res["x"]).ravel()
     lam_g, lam_x = res["lam_g"], res["lam_x"]
 
     def peak(wv):
-        s, _ = signed(np.asarray(samples(wv)).ravel(), None, sense)
+        s, _ = signed(shoot.values(wv)[1], None, sense)
         return float(np.max(s)), int(np.argmax(s))
 
     best_peak, j_act = peak(best_w)
-    say(f"  {st['return_status']} in {st['iter_count']} iterations: peak measure {best_peak:.6g}")
+    say(f"  {st['return_status']} in {st['iter_count']} iterations: peak measure {best_peak:.6g} "
+        f"({shoot.jac_evals} jacobians, {shoot.jac_seconds:.1f} s)")
     seen = set()
     for _ in range(ACTIVE_PASSES):
         if j_act in seen:
@@ -359,9 +576,7 @@ def solve_rudder_ocp(point: IntegralTrim, load: str, sense: str, duration: float
         if pk >= best_peak:
             best_w, best_peak, lam_g, lam_x = wv, pk, res["lam_g"], res["lam_x"]
         j_act = j_new
-    gfun = ca.Function("g", [w], [g])
-    gv = np.asarray(gfun(best_w)).ravel()
-    Yb = np.asarray(samples(best_w)).ravel()
+    gv, Yb = shoot.values(best_w)
     sb, _ = signed(Yb, None, sense)
     jb = int(np.argmax(sb)) % Yb.size
     p = best_w[n * nodes:n * nodes + nodes].copy()
@@ -374,9 +589,10 @@ def solve_rudder_ocp(point: IntegralTrim, load: str, sense: str, duration: float
             "lag_output_error": rm.lag_error, "solver": "ipopt", "hessian": "limited-memory",
             "peak": "KS aggregate, then the active time point", "rho": rho,
             "iterations": int(iters), "status": stats[-1][1], "solves": [list(s) for s in stats],
-            "variables": int(w.shape[0]), "constraints": int(g.shape[0]), "tol": tol,
+            "variables": int(shoot.nvar), "constraints": int(shoot.ng), "tol": tol,
+            "jacobian_evaluations": shoot.jac_evals, "jacobian_seconds": shoot.jac_seconds,
             "max_defect": float(np.abs(gv[:n * nodes]).max()), "max_rate_defect_deg": float(np.abs(gv[n * nodes:]).max() * travel),
-            "constr_viol_tol": 1e-9, "build_seconds": t_build,
+            "constr_viol_tol": CONSTR_VIOL_TOL, "build_seconds": t_build,
             "start_nlp_value": float(Y0[int(np.argmax(s0)) % Y0.size])}
     info["wall_seconds"] = time.perf_counter() - t0
     return OCPResult(p, float(Yb[jb]), float((jb + 1) * h), info["start_nlp_value"], info)
