@@ -252,8 +252,15 @@ def _rudder(args, point, check, say, out):
     out["limits"] = ex["limits"]
     out["best_standard_input"] = ex["best_standard"]
     out["standard_inputs"] = ex["standard_inputs"]
-    out["model"] = {"reduction": "none: the full integral model as built (options above), single shooting "
-                                 "with exact discrete sensitivities", "states": int(point.model.state.size)}
+    if "nlp" in ex:
+        out["nlp"] = ex["nlp"]
+        out["model"] = {"reduction": f"NLP: rigid body and elastic modes as in the model, {ex['nlp']['lag_states']} "
+                                     f"balanced lag states of {ex['nlp']['lag_states_full']}; value and re-simulation: the "
+                                     "full integral model", "states": int(point.model.state.size),
+                        "nlp_states": ex["nlp"]["states"]}
+    else:
+        out["model"] = {"reduction": "none: the full integral model as built (options above), single shooting "
+                                     "with exact discrete sensitivities", "states": int(point.model.state.size)}
     out["trim_value"] = ex["trim_value"]
     return res, sens, "rudder-history"
 

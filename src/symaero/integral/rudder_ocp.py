@@ -477,6 +477,18 @@ class _Shooting(ca.Callback):
         return self._jac
 
 
+def chain(F: ca.Function, x0: np.ndarray, p: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """Single shooting of node values ``p`` (deg) with the interval function: node states (N + 1, n) and the
+    load samples (N M,)."""
+    dn = np.concatenate([[0.0], np.asarray(p, float)])
+    Xs, Ys = [np.asarray(x0, float)], []
+    for k in range(dn.size - 1):
+        xn, yk = F(Xs[-1], dn[k], (dn[k + 1] - dn[k]) / dt)
+        Xs.append(np.asarray(xn).ravel())
+        Ys.append(np.asarray(yk).ravel())
+    return np.array(Xs), np.concatenate(Ys)
+
+
 @dataclass
 class OCPResult:
     """The NLP's optimum: node values ``p`` (deg, nodes 1..N), its peak on the NLP's model and the figures."""
@@ -512,16 +524,8 @@ def solve_rudder_ocp(point: IntegralTrim, load: str, sense: str, duration: float
         f"{lag_err:.1e}), {nodes} intervals x {M} ROS34PW2 steps of {h:.4f} s")
     # start trajectory (single-shooting evaluation of the start input on the NLP's model)
     p0 = np.asarray(p0, float)
-    dn = np.concatenate([[0.0], p0])
-    r0 = np.diff(dn) / dt
-    Xs = [rm.x0]
-    Ys = []
-    for k in range(nodes):
-        xn, yk = F(Xs[-1], dn[k], r0[k])
-        Xs.append(np.asarray(xn).ravel())
-        Ys.append(np.asarray(yk).ravel())
-    Xs = np.array(Xs)
-    Y0 = np.concatenate(Ys)
+    r0 = np.diff(np.concatenate([[0.0], p0])) / dt
+    Xs, Y0 = chain(F, rm.x0, p0, dt)
     y_trim = float(rm.load(rm.x0, 0.0)) if trim_value is None else float(trim_value)
     s0, _ = signed(Y0, None, sense)
     scale = max(float(np.max(np.abs(Y0 - y_trim))), 1e-9 * max(abs(y_trim), 1.0))
@@ -594,9 +598,12 @@ def solve_rudder_ocp(point: IntegralTrim, load: str, sense: str, duration: float
             "max_defect": float(np.abs(gv[:n * nodes]).max()), "max_rate_defect_deg": float(np.abs(gv[n * nodes:]).max() * travel),
             "constr_viol_tol": CONSTR_VIOL_TOL, "build_seconds": t_build,
             "start_nlp_value": float(Y0[int(np.argmax(s0)) % Y0.size])}
+    _, Yc = chain(F, rm.x0, p, dt)  # the returned input chained from the trim: consistency of the solution
+    sc, _ = signed(Yc, None, sense)
+    info["chained_value"] = float(Yc[int(np.argmax(sc)) % Yc.size])
     info["wall_seconds"] = time.perf_counter() - t0
     return OCPResult(p, float(Yb[jb]), float((jb + 1) * h), info["start_nlp_value"], info)
 
 
-__all__ = ["ACTIVE_PASSES", "LAG_ORDERS", "LAG_TOL", "OCPResult", "ReducedRudderModel", "interval_function",
+__all__ = ["ACTIVE_PASSES", "CONSTR_VIOL_TOL", "chain", "interval_tangent_function", "LAG_ORDERS", "LAG_TOL", "OCPResult", "ReducedRudderModel", "interval_function",
            "reduce_lag", "reduced_model", "solve_rudder_ocp"]

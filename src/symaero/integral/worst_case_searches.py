@@ -10,13 +10,17 @@ Each builds the parameterised case (:mod:`.parameterised`), the exact-gradient p
 * :func:`search_gust`: the gradient H of the 1-cos gust (fixed amplitude or the CS-25.341 design gust
   ``U_ds(H)``), one step for all H (``2 H_min / V / 20``, the default step of the shortest gust), and the
   matched-filter bound (:mod:`.matched_filter`) with the tuned gust's energy;
-* :func:`search_rudder`: the rudder history on ``nodes`` piecewise-linear intervals with the travel
-  (bounds) and rate (linear constraints ``|p_k - p_(k-1)| <= rate dt``) limits, the exact discrete
-  model (no reduction), single shooting with exact sensitivities; started from the best of the standard
-  inputs (full-travel doublets and steps at the rate limit over a sweep of periods).
+* :func:`search_rudder`: the rudder history on ``nodes`` piecewise-linear intervals with the travel and
+  rate limits, by direct multiple shooting of a reduced model with IPOPT (:mod:`.rudder_ocp`), checked by
+  re-simulating its optimum with the full model (and polished there by single shooting if they differ
+  by more than :data:`RESIMULATION_TOL`), or by single shooting on the full model with exact
+  sensitivities; started from the best of the standard inputs (full-travel doublets and steps at the
+  rate limit over a sweep of periods).
 """
 
 from __future__ import annotations
+
+import time
 
 import numpy as np
 
@@ -27,7 +31,7 @@ from .matched_filter import gust_linear_model, matched_filter_bound, one_minus_c
 from .parameterised import (encounter_field, encounter_of, encounter_value, gust_input, rudder_input)
 from .sensitivity import Sensitivity
 from .simulate import WAKE_VORTEX_STEP
-from .worst_case import PeakProblem, SearchResult, gradient_check, latin_hypercube, multistart
+from .worst_case import PeakProblem, SearchResult, gradient_check, latin_hypercube, local_search, multistart
 
 #: central-difference steps of the gradient check, per parameter kind (user units). The outputs are
 #: smooth in the encounter and rudder parameters; truncation O(step^2 y''') and round-off eps |y| / step
@@ -148,12 +152,33 @@ def resimulate_rudder(point: IntegralTrim, load: str, inputs, p: np.ndarray, dur
     return {"max": float(y.max()), "min": float(y.min()), "step": 0.5 * step}
 
 
+#: the NLP's peak and the production re-simulation's must agree to this fraction of the peak increment
+#: (issue 12); beyond it the NLP's optimum is polished on the full model by single shooting
+RESIMULATION_TOL = 1e-3
+
+
+def sense_peak(y_max: float, y_min: float, sense: str) -> float:
+    """The peak value of a history with extremes ``y_max``, ``y_min`` for ``sense`` (``abs``: the larger magnitude)."""
+    return {"max": y_max, "min": y_min, "abs": y_max if abs(y_max) >= abs(y_min) else y_min}[sense]
+
+
 def search_rudder(point: IntegralTrim, load: str, sense: str, duration: float, travel: float, rate: float,
-                  nodes: int, check: bool = True, progress=None, step: float = 0.02, maxiter: int = 25
+                  nodes: int, check: bool = True, progress=None, step: float = 0.02, maxiter: int = 25,
+                  method: str = "multiple-shooting", nlp_step: float | None = None, nlp_max_iter: int = 150
                   ) -> tuple[SearchResult, Sensitivity]:
     """Optimal rudder history (deg at ``nodes`` piecewise-linear nodes) with travel ``travel`` (deg) and rate
     ``rate`` (deg/s) limits; started from the best standard input (:func:`standard_rudder_inputs`, each
-    projected on the nodes and both signs)."""
+    projected on the nodes and both signs).
+
+    ``method``: ``"multiple-shooting"`` (default): direct multiple shooting of the reduced model with IPOPT
+    (:func:`.rudder_ocp.solve_rudder_ocp`, integration step ``nlp_step``, default ``step``), its optimum
+    re-simulated by the full model (and, if the NLP's peak and the re-simulation's differ by more than
+    :data:`RESIMULATION_TOL` of the increment, polished on the full model by single shooting with at most
+    ``maxiter`` SLSQP iterations); ``"single-shooting"``: SLSQP over the node values on the full model
+    with exact sensitivities (``maxiter`` iterations)."""
+    if method not in ("multiple-shooting", "single-shooting"):
+        raise ValueError(f"rudder method '{method}' is not multiple-shooting or single-shooting")
+    t_start = time.perf_counter()
     inputs = rudder_input(point, duration, nodes)
     sens = Sensitivity(point, nodes, [load], inputs=inputs)
     prob = PeakProblem(sens, duration, step, sense, _trim_value(point, load), progress)
@@ -176,8 +201,39 @@ def search_rudder(point: IntegralTrim, load: str, sense: str, duration: float, t
     D = np.eye(nodes) - np.eye(nodes, k=-1)
     b = np.full(nodes, rate * dt)
     lo, hi = np.full(nodes, -travel), np.full(nodes, travel)
-    res = multistart(prob, [f"node_{k + 1}_deg" for k in range(nodes)], lo, hi, 1, p0[None, :], maxiter=maxiter,
-                     polish=6, constraints=((D, b), (-D, b)))
+    names = [f"node_{k + 1}_deg" for k in range(nodes)]
+    nlp = None
+    if method == "single-shooting":
+        res = multistart(prob, names, lo, hi, 1, p0[None, :], maxiter=maxiter, polish=6, constraints=((D, b), (-D, b)))
+    else:
+        from .rudder_ocp import solve_rudder_ocp
+
+        v0, t0v = prob.evaluate(p0, False, "start")[:2]
+        states = sens.run(p0, prob.duration(p0), step, tangent=False).states[0]
+        ocp = solve_rudder_ocp(point, load, sense, duration, travel, rate, nodes, p0, states,
+                               step=nlp_step or step, trim_value=prob.trim_value, max_iter=nlp_max_iter,
+                               progress=progress)
+        nlp = dict(ocp.info)
+        w = rate_limited(np.clip(ocp.p, -travel, travel), rate * dt)
+        prob.evaluate(w, False, "nlp")
+        rs = resimulate_rudder(point, load, inputs, w, duration, step)
+        v_rs = sense_peak(rs["max"], rs["min"], sense)
+        inc = max(abs(ocp.nlp_value - prob.trim_value), 1e-300)
+        nlp.update(nlp_value=ocp.nlp_value, nlp_time=ocp.nlp_time, value=v_rs,
+                   rel_difference=abs(v_rs - ocp.nlp_value) / inc, resimulation_tol=RESIMULATION_TOL,
+                   polished=False)
+        if nlp["rel_difference"] > RESIMULATION_TOL and maxiter > 0:
+            # the reduced model differs from the full one by more than the tolerance: polish on the full
+            # model (exact single-shooting gradients, the active time point) from the NLP's optimum
+            local_search(prob, w, lo, hi, maxiter=min(maxiter, 2), polish=min(maxiter, 6), constraints=((D, b), (-D, b)))
+            nlp["polished"] = True
+        best = max(prob.log, key=lambda e: prob.peak_measure(e.value))
+        # the NLP's wall time in units of one full-model forward simulation of the same length
+        nlp["simulation_equivalents"] = nlp["wall_seconds"] / (prob.step_seconds * round(prob.duration(p0) / step))
+        res = SearchResult(names, best.p, best.value, best.time, p0, v0, prob.log,
+                           prob.simulations() + nlp["simulation_equivalents"], time.perf_counter() - t_start,
+                           extra={"tangent_cost_ratio": prob.tangent_ratio if prob.tangent_times else None,
+                                  "n_forward": len(prob.forward_times), "n_tangent": len(prob.tangent_times)})
     res.extra.update(trim_value=prob.trim_value, standard_inputs=std, best_standard=best_std,
                      node_times=inputs.node_times.tolist(), step=step, duration=prob.duration(res.worst_p),
                      standard_simulations=len(fprob.forward_times))
@@ -187,8 +243,12 @@ def search_rudder(point: IntegralTrim, load: str, sense: str, duration: float, t
     if np.any(w != res.worst_p):
         v, tw = prob.evaluate(w, False, "project")[:2]
         res.worst_p, res.worst_value, res.worst_time = w, v, tw
-        res.simulations = prob.simulations()
+        res.simulations = prob.simulations() + (nlp["simulation_equivalents"] if nlp is not None else 0.0)
     res.extra["resimulation"] = resimulate_rudder(point, load, inputs, w, duration, step)
+    if nlp is not None:
+        nlp["polished_value"] = res.worst_value if nlp["polished"] else None
+        nlp["final_resimulated_value"] = sense_peak(res.extra["resimulation"]["max"], res.extra["resimulation"]["min"], sense)
+        res.extra["nlp"] = nlp
     res.extra["limits"] = {"travel_deg": travel, "rate_deg_s": rate, "max_abs_deg": float(np.abs(w).max()),
                            "max_rate_deg_s": float(np.abs(np.diff(np.concatenate([[0.0], w]))).max() / dt),
                            "travel_active": bool(np.abs(w).max() >= travel * (1 - 1e-6)),
@@ -196,8 +256,9 @@ def search_rudder(point: IntegralTrim, load: str, sense: str, duration: float, t
     if check:
         k = np.argsort(-np.abs(w))[:3]  # the check on three nodes (each costs two simulations)
         res.extra["gradient_check"] = gradient_check(prob, w, np.full(nodes, CHECK_STEPS["node_deg"]), indices=k)
+    res.wall_seconds = time.perf_counter() - t_start
     return res, sens
 
 
-__all__ = ["CHECK_STEPS", "design_gust_amplitude", "search_encounter", "search_gust", "search_rudder",
-           "standard_rudder_inputs"]
+__all__ = ["CHECK_STEPS", "RESIMULATION_TOL", "design_gust_amplitude", "search_encounter", "search_gust", "search_rudder",
+           "sense_peak", "standard_rudder_inputs"]
