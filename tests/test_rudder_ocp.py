@@ -126,4 +126,4 @@ def test_rudder_nlp_is_feasible_and_stated(cli_run):
         assert k in nlp
     assert nlp["method"] == "multiple shooting" and nlp["solver"] == "ipopt" and nlp["intervals"] == NODES
     assert nlp["states"] < nlp["reduced_from"]
-    assert {p.name for p in out.iterdir()} >= {"search_history.json", "worst_case.nc", "worst_case.png"}
+    assert {p.name for p in out.iterdir()} >= {"search_history.json", "worst_case.nc", "worst_case.png", "rudder_input.png"}

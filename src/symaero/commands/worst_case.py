@@ -74,9 +74,9 @@ def register(sub) -> argparse.ArgumentParser:
     g = p.add_argument_group("rudder (optimal control)")
     g.add_argument("--duration", type=float, default=6.5, metavar="S", help="input duration, s (default 6.5)")
     g.add_argument("--rudder-travel", type=float, default=None, metavar="DEG",
-                   help=f"rudder travel limit, deg (default {RUDDER_TRAVEL_DEG:g})")
+                   help=f"rudder travel limit, deg (default: the model's [[control]] rudder travel, else {RUDDER_TRAVEL_DEG:g})")
     g.add_argument("--rudder-rate", type=float, default=None, metavar="DEG/S",
-                   help=f"rudder rate limit, deg/s (default {RUDDER_RATE_DEG_S:g})")
+                   help=f"rudder rate limit, deg/s (default: the model's [[control]] rudder rate, else {RUDDER_RATE_DEG_S:g})")
     g.add_argument("--nodes", type=int, default=13, metavar="N", help="control intervals (default 13)")
     return p
 
@@ -235,8 +235,15 @@ def _gust(args, model, point, check, say, out):
 def _rudder(args, point, check, say, out):
     from ..integral.worst_case_searches import search_rudder
 
-    travel = args.rudder_travel if args.rudder_travel is not None else RUDDER_TRAVEL_DEG
-    rate = args.rudder_rate if args.rudder_rate is not None else RUDDER_RATE_DEG_S
+    ctrl = next((c for s in point.model.model.surfaces for c in s.controls if c.name == "rudder"), None)
+    # the model's limits: a symmetric travel inside [[control]] travel, its rate (0 there: unlimited)
+    travel = args.rudder_travel if args.rudder_travel is not None else (
+        min(-ctrl.travel[0], ctrl.travel[1]) if ctrl is not None and ctrl.travel is not None else RUDDER_TRAVEL_DEG)
+    rate = args.rudder_rate if args.rudder_rate is not None else (
+        ctrl.rate if ctrl is not None and ctrl.rate > 0 else RUDDER_RATE_DEG_S)
+    if not (travel > 0 and rate > 0):
+        raise ArgumentError(f"{point.model.model.name}: [[control]] rudder travel {ctrl.travel}: no symmetric travel "
+                            "around zero; give --rudder-travel")
     if "rudder" not in point.model.control_names:
         raise ArgumentError("--over rudder: the model has no control named 'rudder'")
     res, sens = search_rudder(point, args.load, args.sense, args.duration, travel, rate, args.nodes, check, say)
@@ -307,4 +314,37 @@ def _write_dir(folder: Path, res, sens, case_name: str, summary: dict, model_nam
     axs[2].set_xlabel("t [s]")
     fig.suptitle(f"worst case: {summary['over']}")
     savefig_atomic(fig, folder / "worst_case.png", dpi=110)
+    plt.close(fig)
+    if case_name == "rudder-history":
+        _rudder_plot(folder, res, sim, summary, plt)
+
+
+def _rudder_plot(folder: Path, res, sim, summary: dict, plt) -> None:
+    """``rudder_input.png``: the optimal rudder history against the start (the best standard input on the
+    nodes), the sideslip and the load."""
+    import numpy as np
+
+    tn = np.asarray(res.extra["node_times"])
+    j = sim.input_names.index("rudder")
+    d0 = np.rad2deg(sim.u[0, j])
+    fig, axs = plt.subplots(3, 1, figsize=(8, 8), sharex=True)
+    axs[0].plot(sim.t, np.rad2deg(sim.u[:, j]), label="optimum")
+    axs[0].plot(tn, d0 + np.concatenate([[0.0], res.start_p]), "--", label="start (best standard input)")
+    axs[0].plot(tn[1:], d0 + res.worst_p, "o", ms=3)
+    lim = summary.get("limits", {})
+    for sgn in (1, -1):
+        if "travel_deg" in lim:
+            axs[0].axhline(d0 + sgn * lim["travel_deg"], color="0.6", lw=0.8)
+    axs[0].set_ylabel("rudder [deg]")
+    axs[0].legend(fontsize=8)
+    axs[1].plot(sim.t, np.rad2deg(sim.output("beta")))
+    axs[1].set_ylabel("sideslip beta [deg]")
+    axs[2].plot(sim.t, sim.output(summary["load"]))
+    axs[2].set_ylabel(summary["load"])
+    axs[2].set_xlabel("t [s]")
+    nlp = summary.get("nlp")
+    fig.suptitle("optimal rudder input" + (f" (NLP {nlp['states']} states, {nlp['intervals']} intervals, IPOPT "
+                                           f"{nlp['iterations']} iterations)" if nlp else ""))
+    fig.tight_layout()
+    savefig_atomic(fig, folder / "rudder_input.png", dpi=110)
     plt.close(fig)
