@@ -207,29 +207,60 @@ def reduced_model(point: IntegralTrim, load: str, W: np.ndarray, V: np.ndarray, 
         lagL = ca.DM(DA0) + (ca.mtimes(ca.DM(pm.D @ V), xi) if r else 0)
     else:
         lagL = ca.DM.zeros(pm.Phi.shape[0])
-    z = ca.mtimes(ca.DM(pm.Phi.T), lagL) / s
-    ex = _lag_graph(m, xs, u, ca.mtimes(ca.DM(Qz), z))
-    xs_dot = ex["xdot"]
-    rhs = [xs_dot]
-    if r:
-        nE = pm.nuA // 2
-        ed = xs[m.state["eta_dot"]]
-        RA0 = (pm.R_dense @ xA0) if pm.R_dense is not None else (pm.R_T @ xA0 + _dense_rows(pm) @ xA0)
-        Ar = W.T @ (pm.R_dense @ V if pm.R_dense is not None else pm.R_T @ V + _dense_rows(pm) @ V)
-        B1, B2 = W.T @ pm.E[:, :nE], W.T @ pm.E[:, nE:]
-        rhs.append(s * (ca.DM(W.T @ RA0) + ca.mtimes(ca.DM(Ar), xi) + ca.mtimes(ca.DM(B1), ed))
-                   + ca.mtimes(ca.DM(B2), ex["etadd"]))
-    xdot = ca.vertcat(*rhs)
+    # the rigid/elastic rows see the lag states only through zeta = Phi^T D x_A (nz numbers): their
+    # jacobian is taken in (x_s, zeta, delta) and chained with d zeta / d xi = Phi^T D V (nz + nS + 1
+    # directions through the model's graph instead of n + 1)
+    zeta = ca.MX.sym("zeta", nz)
+    sz = ca.norm_2(xs[pm._vb]) / pm.V0
+    ex = _lag_graph(m, xs, u, ca.mtimes(ca.DM(Qz), zeta / sz))
+    gout = ca.vertcat(ex["xdot"], ex["etadd"]) if pm.nuA else ex["xdot"]
+    xsz = ca.vertcat(xs, zeta, d)
+    G = ca.Function("rudder_core", [xs, zeta, d], [gout])
+    GJ = ca.Function("rudder_core_jac", [xs, zeta, d], [gout, ca.jacobian(gout, xsz)])
+    Cz0 = pm.Phi.T @ (pm.D @ xA0) if nA else np.zeros(nz)
+    Cz = pm.Phi.T @ (pm.D @ V) if r else np.zeros((nz, 0))
+    zeta_x = ca.DM(Cz0) + (ca.mtimes(ca.DM(Cz), xi) if r else 0)
+
+    def assemble(go, Jg=None):
+        xs_dot = go[:nS]
+        parts = [xs_dot]
+        if Jg is not None:
+            Jx, Jz, Jd = Jg[:, :nS], Jg[:, nS:nS + nz], Jg[:, nS + nz]
+            Jrows = [ca.horzcat(Jx[:nS, :], *([ca.mtimes(Jz[:nS, :], ca.DM(Cz))] if r else []), Jd[:nS])]
+        if r:
+            nE = pm.nuA // 2
+            etadd = go[nS:]
+            sel = np.zeros((nE, nS))
+            sel[np.arange(nE), np.arange(nS)[m.state["eta_dot"]]] = 1.0
+            ed = ca.mtimes(ca.DM(sel), xs)
+            RA0 = (pm.R_dense @ xA0) if pm.R_dense is not None else (pm.R_T @ xA0 + _dense_rows(pm) @ xA0)
+            Ar = W.T @ (pm.R_dense @ V if pm.R_dense is not None else pm.R_T @ V + _dense_rows(pm) @ V)
+            B1, B2 = W.T @ pm.E[:, :nE], W.T @ pm.E[:, nE:]
+            lin = ca.DM(W.T @ RA0) + ca.mtimes(ca.DM(Ar), xi) + ca.mtimes(ca.DM(B1), ed)
+            parts.append(s * lin + ca.mtimes(ca.DM(B2), etadd))
+            if Jg is not None:
+                vb = np.zeros((3, nS))
+                vb[np.arange(3), np.arange(nS)[pm._vb]] = 1.0
+                ds = ca.mtimes(ca.DM(vb).T, xs[pm._vb]).T / (s * pm.V0 * pm.V0)  # d s / d x_s (1, nS)
+                Je = Jx[nS:, :], Jz[nS:, :], Jd[nS:]
+                Jrows.append(ca.horzcat(ca.mtimes(lin, ds) + s * ca.DM(B1 @ sel) + ca.mtimes(ca.DM(B2), Je[0]),
+                                        s * ca.DM(Ar) + ca.mtimes(ca.DM(B2), ca.mtimes(Je[1], ca.DM(Cz))),
+                                        ca.mtimes(ca.DM(B2), Je[2])))
+        out = ca.vertcat(*parts)
+        return out if Jg is None else (out, ca.vertcat(*Jrows))
+
+    xdot = assemble(G(xs, zeta_x, d))
+    xdot_j, Jfull = assemble(*GJ(xs, zeta_x, d))
     y = _lag_graph(m, xs, u, lagL / s)["y"][k]
     f = ca.Function("rudder_rhs", [x, d], [xdot], ["x", "delta"], ["xdot"])
     g = ca.Function("rudder_load", [x, d], [y], ["x", "delta"], ["y"])
     xd = ca.vertcat(x, d)
-    fj = ca.Function("rudder_rhs_jac", [x, d], [xdot, ca.jacobian(xdot, xd)], ["x", "delta"], ["xdot", "J"])
+    fj = ca.Function("rudder_rhs_jac", [x, d], [xdot_j, Jfull], ["x", "delta"], ["xdot", "J"])
     gj = ca.Function("rudder_load_jac", [x, d], [y, ca.jacobian(y, xd)], ["x", "delta"], ["y", "J"])
     xr0 = np.concatenate([x0[:nS], np.zeros(r)])
     if nA and r:
         xr0[nS:] = 0.0  # xi = 0 is x_A = x_A,trim
-    J0 = np.asarray(ca.Function("J0", [x, d], [ca.jacobian(xdot, x)])(xr0, 0.0))
+    J0 = np.asarray(fj(xr0, 0.0)[1])[:, :-1]
     names = m.state.names[:nS] + [f"xi_{i + 1}" for i in range(r)]
     return ReducedRudderModel(f, g, fj, gj, xr0, J0, m.state.size, nA, r, lag_error, hsv, names)
 
