@@ -71,6 +71,13 @@ LAG_TOL = 1e-4
 LAG_ORDERS = (4, 6, 8, 12, 16, 20, 24, 32, 40, 48, 64, 80, 96, 128)
 #: IPOPT's constraint violation tolerance (scaled continuity defects, rate-node defects over the travel)
 CONSTR_VIOL_TOL = 1e-9
+#: IPOPT's tolerance in phase 1 (KS aggregate; the scaled objective is the aggregate over the start's
+#: peak increment, so 1e-5 of it)
+KS_TOL = 1e-5
+#: IPOPT warm start of phase 2 from phase 1's primal and dual solution (small barrier parameter and
+#: bound pushes: the start is already near the optimum, often with the controls at their bounds)
+WARM_START = {"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-6, "ipopt.warm_start_bound_push": 1e-9,
+              "ipopt.warm_start_mult_bound_push": 1e-9, "ipopt.warm_start_slack_bound_push": 1e-9}
 #: at most this many active-time-point solves (phase 2)
 ACTIVE_PASSES = 3
 
@@ -577,7 +584,9 @@ def solve_rudder_ocp(point: IntegralTrim, load: str, sense: str, duration: float
     wstart = np.concatenate([np.zeros(n * nodes), p0, r0])
     iters = 0
     stats = []
-    sol_ks = ca.nlpsol("rudder_ks", "ipopt", {"x": w, "f": -(ks - c0) / scale, "g": g}, opts)
+    # phase 1 only has to bring the active-point phase near the optimum: a looser tolerance
+    sol_ks = ca.nlpsol("rudder_ks", "ipopt", {"x": w, "f": -(ks - c0) / scale, "g": g},
+                       dict(opts, **{"ipopt.tol": max(tol, KS_TOL)}))
     say("IPOPT, phase 1 (KS aggregate)")
     res = sol_ks(x0=wstart, lbx=lbw, ubx=ubw, lbg=0, ubg=0)
     st = sol_ks.stats()
@@ -599,7 +608,7 @@ def solve_rudder_ocp(point: IntegralTrim, load: str, sense: str, duration: float
             break
         seen.add(j_act)
         sol_a = ca.nlpsol("rudder_active", "ipopt", {"x": w, "f": -(sv[j_act] - c0) / scale, "g": g},
-                          dict(opts, **{"ipopt.warm_start_init_point": "yes"}))
+                          dict(opts, **WARM_START))
         res = sol_a(x0=best_w, lam_g0=lam_g, lam_x0=lam_x, lbx=lbw, ubx=ubw, lbg=0, ubg=0)
         st = sol_a.stats()
         iters += st["iter_count"]
