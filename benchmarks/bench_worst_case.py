@@ -6,7 +6,8 @@
 encounter set (Psi_V 30...90 step 10, gamma_V -5/0/5, Dz_V -10/0/10, d_V 250 m; one forward run gives
 every load's history, so the grid costs 63 simulations for all loads) by a minimal loop; optionally
 the previous bounded Nelder-Mead from the best of a 27-point grid (``analyses/worst_case_encounter.py``).
-Gust: tuned CS-25 gust and the matched-filter bound. Rudder: the optimum against the best doublet/step.
+Gust: tuned CS-25 gust and the matched-filter bound. Rudder (:func:`rudder_row`): the multiple-shooting
+NLP's optimum against the best doublet/step (``--rudder-single-shooting``: and the single-shooting SLSQP).
 """
 
 from __future__ import annotations
@@ -49,6 +50,8 @@ def main() -> None:
     ap.add_argument("--nelder-mead", action="store_true")
     ap.add_argument("--gust", action="store_true")
     ap.add_argument("--rudder", action="store_true")
+    ap.add_argument("--rudder-single-shooting", action="store_true",
+                    help="also the single-shooting SLSQP search of the rudder history (slow on the full model)")
     ap.add_argument("--no-encounter", action="store_true")
     ap.add_argument("--sense", default="abs", choices=("max", "min", "abs"))
     ap.add_argument("--starts", type=int, default=1)
@@ -127,14 +130,32 @@ def main() -> None:
         # dense scan over H for the check (forward runs)
         _save(out, args.out)
     if args.rudder:
-        load = "vtp_z1p85_My"
-        res, _ = search_rudder(point, load, args.sense, 6.5, 30.0, 40.0, 13, True, say)
-        out["rudder"] = {"load": load, "value": res.worst_value, "increment": res.worst_value - res.extra["trim_value"],
-                         "best_standard": res.extra["best_standard"], "simulations": res.simulations,
-                         "wall_seconds": res.wall_seconds, "rudder_deg": res.worst_p.tolist(), "limits": res.extra["limits"],
-                         "resimulation": res.extra["resimulation"], "gradient_check": res.extra["gradient_check"]}
+        out["rudder"] = rudder_row(point, args.sense, args.rudder_single_shooting)
         _save(out, args.out)
     print(json.dumps(out, indent=1))
+
+
+def rudder_row(point, sense: str, single_shooting: bool = False, load: str = "vtp_z1p85_My") -> dict:
+    """The rudder NLP (multiple shooting, IPOPT) against the best doublet/step (and, optionally, single
+    shooting), with the model's [[control]] rudder limits, 6.5 s, 13 intervals (the CLI defaults)."""
+    ctrl = next(c for s in point.model.model.surfaces for c in s.controls if c.name == "rudder")
+    travel = min(-ctrl.travel[0], ctrl.travel[1]) if ctrl.travel else 30.0
+    rate = ctrl.rate or 40.0
+    row = {"load": load, "travel_deg": travel, "rate_deg_s": rate}
+    for method in ("multiple-shooting",) + (("single-shooting",) if single_shooting else ()):
+        res, _ = search_rudder(point, load, sense, 6.5, travel, rate, 13, True, say, method=method)
+        ex = res.extra
+        row[method] = {"value": res.worst_value, "increment": res.worst_value - ex["trim_value"],
+                       "best_standard": ex["best_standard"], "simulations": res.simulations,
+                       "wall_seconds": res.wall_seconds, "rudder_deg": res.worst_p.tolist(), "limits": ex["limits"],
+                       "resimulation": ex["resimulation"], "gradient_check": ex["gradient_check"]}
+        if "nlp" in ex:
+            row[method]["nlp"] = {k: ex["nlp"][k] for k in ("states", "reduced_from", "lag_states", "iterations", "status",
+                                                           "wall_seconds", "nlp_value", "value", "rel_difference",
+                                                           "max_defect", "polished")}
+        say(f"rudder {method}: {res.worst_value:.6g} (best standard {ex['best_standard']['value']:.6g}), "
+            f"{res.wall_seconds:.0f} s")
+    return row
 
 
 def _save(out: dict, path: str) -> None:

@@ -31,8 +31,14 @@ Angermann 2005, the production integrator's method, Hairer & Wanner IV.7 (7.25))
 the graph); the states at the interval ends are decisions with the continuity constraints
 ``F(x_k, delta_k, r_k) - x_(k+1) = 0`` (scaled by each state's range over the start trajectory). The
 interval function is one CasADi Function (``mapaccum`` over its steps) mapped over the intervals
-(``Function.map``), so the graph holds one copy of the model; IPOPT gets exact constraint jacobians
-from it and a limited-memory Hessian.
+(``Function.map``), so the graph holds one copy of the model. Its exact jacobian is the tangent of the
+discrete steps (W fixed, as in :mod:`.sensitivity`), built in the same graph from the stage
+jacobians of the model's inline expressions in ``(x_s, zeta, delta)`` (``zeta = Phi^T D x_A``, the
+only way the lag states reach the nonlinear rows), chained with constant matrices and propagated as
+dense tangent columns: CasADi's own AD through the chain with dense seeds costs several times more
+(measured 9 s against 0.7 s per NLP jacobian on the coarse transport). The NLP's constraint function
+and its sparse jacobian reach ``casadi.nlpsol`` (IPOPT, limited-memory Hessian) as a
+``casadi.Callback`` with ``get_jacobian``.
 
 **Peak.** The load is sampled at every step end (``t_n = n h``, as :class:`~.worst_case.PeakProblem`
 samples it). The peak ``max_n s_n`` is non-smooth, so the NLP is solved twice:
@@ -437,7 +443,7 @@ class _Shooting(ca.Callback):
 
     def _blocks(self):
         """Row/column index blocks of the jacobians (the same for the pattern and the values)."""
-        n, N, M = self.n, self.N, self.M
+        n, N = self.n, self.N
         xcol = lambda k: n * k + np.arange(n)  # noqa: E731  xi_(k+1)'s columns
         dcol, rcol = n * N, n * N + N
         return xcol, dcol, rcol
@@ -541,19 +547,20 @@ class OCPResult:
 def solve_rudder_ocp(point: IntegralTrim, load: str, sense: str, duration: float, travel: float, rate: float,
                      nodes: int, p0: np.ndarray, start_states: np.ndarray, step: float = 0.02,
                      trim_value: float | None = None, max_iter: int = 150, tol: float = 1e-7,
-                     progress=None) -> OCPResult:
+                     progress=None, states_step: float | None = None) -> OCPResult:
     """Direct multiple shooting of the reduced model with IPOPT (module docstring).
 
     ``p0`` (deg at the ``nodes`` nodes): the start input (rate-limited, inside the travel);
-    ``start_states`` (nt, nS): the full model's rigid/elastic states under ``p0`` every ``step`` (they
-    weight and check the lag reduction); ``step``: the largest integration step inside an interval.
+    ``start_states`` (nt, nS): the full model's rigid/elastic states under ``p0`` every ``states_step``
+    (default ``step``; they weight and check the lag reduction); ``step``: the largest integration step
+    inside an interval.
     """
     say = progress or (lambda msg: None)
     t0 = time.perf_counter()
     dt = duration / nodes
     M = max(1, int(np.ceil(dt / step - 1e-9)))
     h = dt / M
-    W, V, hsv, lag_err = reduce_lag(point, load, start_states, step)
+    W, V, hsv, lag_err = reduce_lag(point, load, start_states, states_step or step)
     rm = reduced_model(point, load, W, V, hsv, lag_err)
     n = rm.x0.size
     F = interval_function(rm, dt, M)

@@ -212,7 +212,7 @@ def search_rudder(point: IntegralTrim, load: str, sense: str, duration: float, t
         states = sens.run(p0, prob.duration(p0), step, tangent=False).states[0]
         ocp = solve_rudder_ocp(point, load, sense, duration, travel, rate, nodes, p0, states,
                                step=nlp_step or step, trim_value=prob.trim_value, max_iter=nlp_max_iter,
-                               progress=progress)
+                               progress=progress, states_step=step)
         nlp = dict(ocp.info)
         w = rate_limited(np.clip(ocp.p, -travel, travel), rate * dt)
         prob.evaluate(w, False, "nlp")
