@@ -246,7 +246,10 @@ def _rudder(args, point, check, say, out):
                             "around zero; give --rudder-travel")
     if "rudder" not in point.model.control_names:
         raise ArgumentError("--over rudder: the model has no control named 'rudder'")
-    res, sens = search_rudder(point, args.load, args.sense, args.duration, travel, rate, args.nodes, check, say)
+    from .common import requested_threads
+
+    res, sens = search_rudder(point, args.load, args.sense, args.duration, travel, rate, args.nodes, check, say,
+                              threads=requested_threads(getattr(args, "threads", None)))
     ex = res.extra
     out["worst"] = {"value": res.worst_value, "parameters": {"rudder_deg": res.worst_p.tolist(), "node_times_s": ex["node_times"][1:]},
                     "time": res.worst_time, "increment": res.worst_value - ex["trim_value"]}

@@ -77,6 +77,8 @@ LAG_TOL = 1e-4
 LAG_ORDERS = (4, 6, 8, 12, 16, 20, 24, 32, 40, 48, 64, 80, 96, 128)
 #: IPOPT's constraint violation tolerance (scaled continuity defects, rate-node defects over the travel)
 CONSTR_VIOL_TOL = 1e-9
+#: L-BFGS history of IPOPT's limited-memory Hessian (its default is 6)
+LBFGS_HISTORY = 6
 #: IPOPT's tolerance in phase 1 (KS aggregate; the scaled objective is the aggregate over the start's
 #: peak increment, so 1e-5 of it)
 KS_TOL = 1e-5
@@ -388,16 +390,17 @@ class _Shooting(ca.Callback):
     the exact jacobian (:class:`_ShootingJacobian`) for IPOPT."""
 
     def __init__(self, F: ca.Function, Ft: ca.Function, x0: np.ndarray, Xref: np.ndarray, S: np.ndarray, N: int,
-                 M: int, dt: float, travel: float) -> None:
+                 M: int, dt: float, travel: float, threads: int = 1) -> None:
         ca.Callback.__init__(self)
-        self.F, self.Ft, self.Fm = F, Ft, F.map(N)
+        par = ("thread", int(threads)) if threads > 1 else ()
+        self.F, self.Ft, self.Fm, self.Ftm = F, Ft, F.map(N, *par), Ft.map(N, *par)
         self.x0, self.Xref, self.S, self.N, self.M, self.dt, self.travel = x0, Xref, S, N, M, dt, travel
         n = self.n = x0.size
         self.nvar = n * N + 2 * N
         self.ng = n * N + N
         self.ny = N * M
-        self.jac_evals = 0
-        self.jac_seconds = 0.0
+        self.jac_evals = self.value_evals = 0
+        self.jac_seconds = self.value_seconds = 0.0
         self.jac_sparsity = self._patterns()
         self._vcache: tuple = (None, None)
         self._jcache: tuple = (None, None)
@@ -429,12 +432,15 @@ class _Shooting(ca.Callback):
         key = w.tobytes()
         if self._vcache[0] == key:
             return self._vcache[1]
+        t0 = time.perf_counter()
         X, D, R, Xs, Ds = self._split(w)
         Xe, Y = self.Fm(Xs.T, Ds[None, :], R[None, :])
         defect = (np.asarray(Xe).T - X) / self.S[None, :]
         rate_def = (D - Ds - R * self.dt) / self.travel
         out = np.concatenate([defect.ravel(), rate_def]), np.asarray(Y).reshape(self.N, self.M).ravel()
         self._vcache = (key, out)
+        self.value_evals += 1
+        self.value_seconds += time.perf_counter() - t0
         return out
 
     def eval(self, arg):
@@ -497,13 +503,12 @@ class _Shooting(ca.Callback):
             return self._jcache[1]
         t0 = time.perf_counter()
         X, D, R, Xs, Ds = self._split(w)
-        T, dY = [], []
-        for k in range(self.N):
-            _, Tk, _, dYk = self.Ft(Xs[k], Ds[k], R[k])
-            T.append(np.asarray(Tk))
-            dY.append(np.asarray(dYk))
+        _, TT, _, dYY = self.Ftm(Xs.T, Ds[None, :], R[None, :])  # the intervals side by side
+        nw = self.n + 2
+        T = np.asarray(TT).reshape(self.n, self.N, nw).transpose(1, 0, 2)
+        dY = np.asarray(dYY).reshape(self.M, self.N, nw).transpose(1, 0, 2)
         out = []
-        for J, sp_ in zip(self._assemble(np.array(T), np.array(dY)), self.jac_sparsity):
+        for J, sp_ in zip(self._assemble(T, dY), self.jac_sparsity):
             J.sort_indices()
             if J.nnz != sp_.nnz():
                 raise RuntimeError("shooting jacobian: structure changed")
@@ -547,13 +552,13 @@ class OCPResult:
 def solve_rudder_ocp(point: IntegralTrim, load: str, sense: str, duration: float, travel: float, rate: float,
                      nodes: int, p0: np.ndarray, start_states: np.ndarray, step: float = 0.02,
                      trim_value: float | None = None, max_iter: int = 150, tol: float = 1e-7,
-                     progress=None, states_step: float | None = None) -> OCPResult:
+                     progress=None, states_step: float | None = None, threads: int = 1) -> OCPResult:
     """Direct multiple shooting of the reduced model with IPOPT (module docstring).
 
     ``p0`` (deg at the ``nodes`` nodes): the start input (rate-limited, inside the travel);
     ``start_states`` (nt, nS): the full model's rigid/elastic states under ``p0`` every ``states_step``
     (default ``step``; they weight and check the lag reduction); ``step``: the largest integration step
-    inside an interval.
+    inside an interval; ``threads``: the intervals evaluated in parallel (CasADi's threaded map).
     """
     say = progress or (lambda msg: None)
     t0 = time.perf_counter()
@@ -578,7 +583,7 @@ def solve_rudder_ocp(point: IntegralTrim, load: str, sense: str, duration: float
     S = np.maximum(np.ptp(Xs, axis=0), 1e-6 * (1.0 + np.abs(rm.x0)))
     # decisions w = {vec xi_X (n, N), delta (N) deg, r (N) deg/s}; node states X_k = X_ref,k + S xi_k
     Ft = interval_tangent_function(rm, dt, M)
-    shoot = _Shooting(F, Ft, rm.x0, Xs[1:], S, nodes, M, dt, travel)
+    shoot = _Shooting(F, Ft, rm.x0, Xs[1:], S, nodes, M, dt, travel, threads)
     w = ca.MX.sym("w", shoot.nvar)
     g, yv = shoot(w)
     sv = {"max": yv, "min": -yv, "abs": ca.vertcat(yv, -yv)}[sense]
@@ -586,7 +591,8 @@ def solve_rudder_ocp(point: IntegralTrim, load: str, sense: str, duration: float
     ks = c0 + ca.logsumexp(rho * (sv - c0)) / rho
     lbw = np.concatenate([np.full(n * nodes, -np.inf), np.full(nodes, -travel), np.full(nodes, -rate)])
     ubw = -lbw
-    opts = {"ipopt.hessian_approximation": "limited-memory", "ipopt.max_iter": max_iter, "ipopt.tol": tol,
+    opts = {"ipopt.hessian_approximation": "limited-memory", "ipopt.limited_memory_max_history": LBFGS_HISTORY,
+            "ipopt.max_iter": max_iter, "ipopt.tol": tol,
             "ipopt.constr_viol_tol": CONSTR_VIOL_TOL, "ipopt.print_level": 0, "ipopt.sb": "yes", "print_time": False}
     wstart = np.concatenate([np.zeros(n * nodes), p0, r0])
     iters = 0
@@ -597,6 +603,7 @@ def solve_rudder_ocp(point: IntegralTrim, load: str, sense: str, duration: float
     say("IPOPT, phase 1 (KS aggregate)")
     res = sol_ks(x0=wstart, lbx=lbw, ubx=ubw, lbg=0, ubg=0)
     st = sol_ks.stats()
+    timing = {k[7:]: round(v, 3) for k, v in st.items() if k.startswith("t_wall_") and v}
     iters += st["iter_count"]
     stats.append(("ks", st["return_status"], st["iter_count"]))
     best_w = np.asarray(res["x"]).ravel()
@@ -608,7 +615,7 @@ def solve_rudder_ocp(point: IntegralTrim, load: str, sense: str, duration: float
 
     best_peak, j_act = peak(best_w)
     say(f"  {st['return_status']} in {st['iter_count']} iterations: peak measure {best_peak:.6g} "
-        f"({shoot.jac_evals} jacobians, {shoot.jac_seconds:.1f} s)")
+        f"({shoot.jac_evals} jacobians, {shoot.jac_seconds:.1f} s; IPOPT wall seconds {timing})")
     seen = set()
     for _ in range(ACTIVE_PASSES):
         if j_act in seen:
@@ -632,7 +639,7 @@ def solve_rudder_ocp(point: IntegralTrim, load: str, sense: str, duration: float
     jb = int(np.argmax(sb)) % Yb.size
     p = best_w[n * nodes:n * nodes + nodes].copy()
     info = {"method": "multiple shooting", "intervals": nodes, "steps_per_interval": M, "step_s": h,
-            "integrator": "ROS34PW2 with constant W (reduced model's exact jacobian at the trim)",
+            "integrator": "ROS34PW2 with constant W (reduced model's exact jacobian at the trim)", "threads": int(threads),
             "states": n, "reduced_from": rm.n_full, "lag_states": rm.lag_order, "lag_states_full": rm.lag_full,
             "lag_reduction": ("balanced truncation (square root) of the lag system, inputs etadot/etaddot, outputs "
                               "generalised lag forces and the load's lag part, weighted by the start input's motion")
@@ -642,6 +649,8 @@ def solve_rudder_ocp(point: IntegralTrim, load: str, sense: str, duration: float
             "iterations": int(iters), "status": stats[-1][1], "solves": [list(s) for s in stats],
             "variables": int(shoot.nvar), "constraints": int(shoot.ng), "tol": tol,
             "jacobian_evaluations": shoot.jac_evals, "jacobian_seconds": shoot.jac_seconds,
+            "function_evaluations": shoot.value_evals, "function_seconds": shoot.value_seconds,
+            "ipopt_wall_seconds_phase1": timing,
             "max_defect": float(np.abs(gv[:n * nodes]).max()), "max_rate_defect_deg": float(np.abs(gv[n * nodes:]).max() * travel),
             "constr_viol_tol": CONSTR_VIOL_TOL, "build_seconds": t_build,
             "start_nlp_value": float(Y0[int(np.argmax(s0)) % Y0.size])}

@@ -164,8 +164,8 @@ def sense_peak(y_max: float, y_min: float, sense: str) -> float:
 
 def search_rudder(point: IntegralTrim, load: str, sense: str, duration: float, travel: float, rate: float,
                   nodes: int, check: bool = True, progress=None, step: float = 0.02, maxiter: int = 25,
-                  method: str = "multiple-shooting", nlp_step: float | None = None, nlp_max_iter: int = 150
-                  ) -> tuple[SearchResult, Sensitivity]:
+                  method: str = "multiple-shooting", nlp_step: float | None = None, nlp_max_iter: int = 150,
+                  threads: int = 1) -> tuple[SearchResult, Sensitivity]:
     """Optimal rudder history (deg at ``nodes`` piecewise-linear nodes) with travel ``travel`` (deg) and rate
     ``rate`` (deg/s) limits; started from the best standard input (:func:`standard_rudder_inputs`, each
     projected on the nodes and both signs).
@@ -175,7 +175,7 @@ def search_rudder(point: IntegralTrim, load: str, sense: str, duration: float, t
     re-simulated by the full model (and, if the NLP's peak and the re-simulation's differ by more than
     :data:`RESIMULATION_TOL` of the increment, polished on the full model by single shooting with at most
     ``maxiter`` SLSQP iterations); ``"single-shooting"``: SLSQP over the node values on the full model
-    with exact sensitivities (``maxiter`` iterations)."""
+    with exact sensitivities (``maxiter`` iterations). ``threads``: the NLP's intervals in parallel."""
     if method not in ("multiple-shooting", "single-shooting"):
         raise ValueError(f"rudder method '{method}' is not multiple-shooting or single-shooting")
     t_start = time.perf_counter()
@@ -212,7 +212,7 @@ def search_rudder(point: IntegralTrim, load: str, sense: str, duration: float, t
         states = sens.run(p0, prob.duration(p0), step, tangent=False).states[0]
         ocp = solve_rudder_ocp(point, load, sense, duration, travel, rate, nodes, p0, states,
                                step=nlp_step or step, trim_value=prob.trim_value, max_iter=nlp_max_iter,
-                               progress=progress, states_step=step)
+                               progress=progress, states_step=step, threads=threads)
         nlp = dict(ocp.info)
         w = rate_limited(np.clip(ocp.p, -travel, travel), rate * dt)
         prob.evaluate(w, False, "nlp")
