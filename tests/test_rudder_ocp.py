@@ -127,3 +127,10 @@ def test_rudder_nlp_is_feasible_and_stated(cli_run):
     assert nlp["method"] == "multiple shooting" and nlp["solver"] == "ipopt" and nlp["intervals"] == NODES
     assert nlp["states"] < nlp["reduced_from"]
     assert {p.name for p in out.iterdir()} >= {"search_history.json", "worst_case.nc", "worst_case.png", "rudder_input.png"}
+
+
+@pytest.mark.parametrize("value", ["0", "-0.01", "1.0"])
+def test_cli_bad_nlp_step_exits_2(value):
+    code, _, err = run_cli("worst-case", COARSE, "--load", LOAD, "--over", "rudder", "--duration", "3", "--nodes", "6",
+                           "--nlp-step", value)
+    assert code == 2 and "--nlp-step" in err and "Traceback" not in err

@@ -78,6 +78,9 @@ def register(sub) -> argparse.ArgumentParser:
     g.add_argument("--rudder-rate", type=float, default=None, metavar="DEG/S",
                    help=f"rudder rate limit, deg/s (default: the model's [[control]] rudder rate, else {RUDDER_RATE_DEG_S:g})")
     g.add_argument("--nodes", type=int, default=13, metavar="N", help="control intervals (default 13)")
+    g.add_argument("--nlp-step", type=float, default=None, metavar="S",
+                   help="largest integration step inside the NLP's intervals, s (default 0.02, the search's step; "
+                        "coarser is faster, the re-simulation checks it)")
     return p
 
 
@@ -100,6 +103,8 @@ def _check_args(args) -> None:
             raise ArgumentError("--duration must be positive")
         if args.nodes < 2 or args.nodes > 200:
             raise ArgumentError("--nodes must be between 2 and 200")
+        if args.nlp_step is not None and not 0 < args.nlp_step <= args.duration / args.nodes:
+            raise ArgumentError("--nlp-step must be positive and at most --duration / --nodes")
         for k in ("rudder_travel", "rudder_rate"):
             v = getattr(args, k)
             if v is not None and not v > 0:
@@ -249,7 +254,7 @@ def _rudder(args, point, check, say, out):
     from .common import requested_threads
 
     res, sens = search_rudder(point, args.load, args.sense, args.duration, travel, rate, args.nodes, check, say,
-                              threads=requested_threads(getattr(args, "threads", None)))
+                              threads=requested_threads(getattr(args, "threads", None)), nlp_step=args.nlp_step)
     ex = res.extra
     out["worst"] = {"value": res.worst_value, "parameters": {"rudder_deg": res.worst_p.tolist(), "node_times_s": ex["node_times"][1:]},
                     "time": res.worst_time, "increment": res.worst_value - ex["trim_value"]}

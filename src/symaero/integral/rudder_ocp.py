@@ -49,7 +49,10 @@ samples it). The peak ``max_n s_n`` is non-smooth, so the NLP is solved twice:
 2. the active time point (an epigraph ``max t`` s.t. ``t <= s_(n*)`` with ``n*`` the sample of the
    phase-1 optimum's peak), warm-started, repeated while ``n*`` moves (at most
    :data:`ACTIVE_PASSES` times). Its objective is a *lower* bound of the peak of its own solution
-   (``s_(n*) <= max s``), so the returned peak is at least the optimised value.
+   (``s_(n*) <= max s``), so the returned peak is at least the optimised value; and where the peak of
+   the solution is attained at ``n*`` alone, the peak equals ``s_(n*)`` in a neighbourhood (the other
+   samples stay below by continuity), so a local maximiser of ``s_(n*)`` is one of the peak itself.
+   The best of the solves by true peak is returned.
 
 The value reported is the true peak of the returned input on the NLP's model (``nlp_value``); the
 caller (:func:`.worst_case_searches.search_rudder`) re-simulates that input with the full model.
