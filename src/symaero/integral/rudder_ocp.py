@@ -80,6 +80,8 @@ LAG_TOL = 1e-4
 LAG_ORDERS = (4, 6, 8, 12, 16, 20, 24, 32, 40, 48, 64, 80, 96, 128)
 #: IPOPT's constraint violation tolerance (scaled continuity defects, rate-node defects over the travel)
 CONSTR_VIOL_TOL = 1e-9
+#: further IPOPT options (``"ipopt.<name>": value``), e.g. for a study of its linear solver
+IPOPT_OPTIONS: dict = {}
 #: L-BFGS history of IPOPT's limited-memory Hessian (its default is 6)
 LBFGS_HISTORY = 6
 #: IPOPT's tolerance in phase 1 (KS aggregate; the scaled objective is the aggregate over the start's
@@ -585,6 +587,8 @@ def solve_rudder_ocp(point: IntegralTrim, load: str, sense: str, duration: float
     rho = KAPPA / scale
     S = np.maximum(np.ptp(Xs, axis=0), 1e-6 * (1.0 + np.abs(rm.x0)))
     # decisions w = {vec xi_X (n, N), delta (N) deg, r (N) deg/s}; node states X_k = X_ref,k + S xi_k
+    phases = {"build": t_build}
+    tp = time.perf_counter()
     Ft = interval_tangent_function(rm, dt, M)
     shoot = _Shooting(F, Ft, rm.x0, Xs[1:], S, nodes, M, dt, travel, threads)
     w = ca.MX.sym("w", shoot.nvar)
@@ -596,7 +600,8 @@ def solve_rudder_ocp(point: IntegralTrim, load: str, sense: str, duration: float
     ubw = -lbw
     opts = {"ipopt.hessian_approximation": "limited-memory", "ipopt.limited_memory_max_history": LBFGS_HISTORY,
             "ipopt.max_iter": max_iter, "ipopt.tol": tol,
-            "ipopt.constr_viol_tol": CONSTR_VIOL_TOL, "ipopt.print_level": 0, "ipopt.sb": "yes", "print_time": False}
+            "ipopt.constr_viol_tol": CONSTR_VIOL_TOL, "ipopt.print_level": 0, "ipopt.sb": "yes", "print_time": False,
+            **IPOPT_OPTIONS}
     wstart = np.concatenate([np.zeros(n * nodes), p0, r0])
     iters = 0
     stats = []
@@ -604,7 +609,11 @@ def solve_rudder_ocp(point: IntegralTrim, load: str, sense: str, duration: float
     sol_ks = ca.nlpsol("rudder_ks", "ipopt", {"x": w, "f": -(ks - c0) / scale, "g": g},
                        dict(opts, **{"ipopt.tol": max(tol, KS_TOL)}))
     say("IPOPT, phase 1 (KS aggregate)")
+    phases["setup"] = time.perf_counter() - tp
+    tp = time.perf_counter()
     res = sol_ks(x0=wstart, lbx=lbw, ubx=ubw, lbg=0, ubg=0)
+    phases["phase1"] = time.perf_counter() - tp
+    tp = time.perf_counter()
     st = sol_ks.stats()
     timing = {k[7:]: round(v, 3) for k, v in st.items() if k.startswith("t_wall_") and v}
     iters += st["iter_count"]
@@ -637,6 +646,7 @@ def solve_rudder_ocp(point: IntegralTrim, load: str, sense: str, duration: float
         if pk >= best_peak:
             best_w, best_peak, lam_g, lam_x = wv, pk, res["lam_g"], res["lam_x"]
         j_act = j_new
+    phases["phase2"] = time.perf_counter() - tp
     gv, Yb = shoot.values(best_w)
     sb, _ = signed(Yb, None, sense)
     jb = int(np.argmax(sb)) % Yb.size
@@ -653,7 +663,7 @@ def solve_rudder_ocp(point: IntegralTrim, load: str, sense: str, duration: float
             "variables": int(shoot.nvar), "constraints": int(shoot.ng), "tol": tol,
             "jacobian_evaluations": shoot.jac_evals, "jacobian_seconds": shoot.jac_seconds,
             "function_evaluations": shoot.value_evals, "function_seconds": shoot.value_seconds,
-            "ipopt_wall_seconds_phase1": timing,
+            "ipopt_wall_seconds_phase1": timing, "phase_seconds": phases,
             "max_defect": float(np.abs(gv[:n * nodes]).max()), "max_rate_defect_deg": float(np.abs(gv[n * nodes:]).max() * travel),
             "constr_viol_tol": CONSTR_VIOL_TOL, "build_seconds": t_build,
             "start_nlp_value": float(Y0[int(np.argmax(s0)) % Y0.size])}
