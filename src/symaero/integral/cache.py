@@ -4,15 +4,24 @@
 at a reference flight point, from the cache when an entry with the same key exists and checks,
 else built (and saved). An entry is a folder ``<SYMAERO_CACHE>/<key>/`` with
 
-* ``core.casadi``, ``core_lag.casadi``: the two core graphs (``Function.save``; the model's
-  ``function``, ``parametric`` and the partitioned integrator's functions are derived from them);
-* ``jac_linearisation.casadi``, ``jac_lag.casadi``: the jacobians of the linearisation and of the
-  partitioned integrator's W matrix (AD of the inline graph at build time: through a loaded
-  Function AD is several times slower);
-* ``constants.npz``: the numpy constants the graph-free code needs (the RFA matrices of the lag
-  system, the modes, the wake-reduction record);
+* ``core.casadi.gz``, ``core_lag.casadi.gz``: the whole graph and the partitioned graph (lag and
+  gust loads as an input); the model's ``function``, ``parametric`` and the partitioned
+  integrator's functions are derived from them. Graphs are stored as gzip-compressed
+  ``Function.serialize`` text (:func:`save_graph`; ``gunzip`` and ``casadi.Function.deserialize``
+  read one by hand): ``Function.save``'s text is 10-14 times larger and loads slower;
+* ``jac_lag.casadi.gz``: the partitioned integrator's W-matrix jacobian (AD of the inline graph at
+  build time: through a loaded Function AD is several times slower);
+* ``jac_linearisation.casadi.gz``: the whole graph's AD linearisation jacobian, added only if code
+  asks for it (:meth:`~.model.IntegralModel.linearisation_jacobians`; ``symaero linearise`` uses the
+  chain rule of :mod:`.chain_jacobians` instead, which stores nothing);
+* ``constants.npz`` (compressed): the numpy constants the graph-free code needs (the RFA matrices
+  of the lag system and the modes: :func:`.build_data.entry_arrays`);
 * ``meta.json``: names (controls, outputs), versions, the key's ingredients;
 * ``manifest.json``, written last: the key and the SHA-256 of every file.
+
+Graphs are loaded on first use (:class:`LazyFunction`): trim, simulation and linearisation
+of a hit never load the whole graph (:mod:`.still_air`, :mod:`.chain_jacobians`), which only the
+field functions, the one-piece integrators and ``--parameters`` need.
 
 The key is the SHA-256 of: the model file's bytes and those of every file it references
 (``[integral].aero_database``, ``[structure].file`` and any other string of the model that
@@ -24,7 +33,8 @@ symaero never reuses an old build), the numpy, scipy and casadi versions and
 truncated, corrupt, half-written by a killed process) is rebuilt, never trusted. Every file
 is written atomically (:mod:`symaero.outputs`).
 
-The lattice, structure, spline and monitor stations are rebuilt on load (deterministic, 0.1 s);
+The lattice, structure, spline and monitor stations are rebuilt on load (deterministic; 0.3-0.4 s on
+the generic transport, most of it the structure's Guyan reduction);
 the quasi-steady VLM data and the linear UVLM object of a fresh build (``qs``, ``uvlm``) are not
 part of an entry (``None`` on a loaded model): the graphs hold them.
 
@@ -36,34 +46,36 @@ or ``~/.cache/symaero`` on Linux, ``~/Library/Caches/symaero`` on macOS,
 from __future__ import annotations
 
 import dataclasses
+import gzip
 import hashlib
 import json
 import os
 import sys
 import time
+import zlib
 from pathlib import Path
 from typing import Any, Callable
 
 import casadi as ca
 import numpy as np
 import scipy
-import scipy.sparse as sp
 
 from .. import __version__
 from ..model.definition import Model
 from ..outputs import savez_atomic, write_atomic, write_text_atomic
-from ..structure.modes import ModalModel
-from . import body_aero
+from . import body_aero, build_data
 from .model import IntegralModel, IntegralOptions
 
 #: bump when the entry layout changes
-CACHE_FORMAT = 1
+CACHE_FORMAT = 2
 _JACOBIANS = ("linearisation", "lag")
-_FILES = ("core.casadi", "core_lag.casadi", *(f"jac_{k}.casadi" for k in _JACOBIANS), "constants.npz", "meta.json")
-#: files an entry may lack: the linearisation jacobian is built on first use (LazyJacobians) and
-#: added to the entry then
-_OPTIONAL = ("jac_linearisation.casadi",)
-_RFA_FIELDS = ("R", "E1", "E2", "A0", "A1", "A2", "D", "E1G", "E2G", "A0G", "A1G")
+#: a graph's file: ``Function.serialize`` text, gzip-compressed (``gunzip`` it and give the text to
+#: ``casadi.Function.deserialize``): 10-14 times smaller than ``Function.save``'s file, and faster to load
+GRAPH = ".casadi.gz"
+_FILES = (f"core{GRAPH}", f"core_lag{GRAPH}", *(f"jac_{k}{GRAPH}" for k in _JACOBIANS), "constants.npz", "meta.json")
+#: files an entry may lack: the whole graph's AD linearisation jacobian is built on first use
+#: (LazyJacobians) and added then; ``symaero linearise`` does not use it (:mod:`.chain_jacobians`)
+_OPTIONAL = (f"jac_linearisation{GRAPH}",)
 
 
 def cache_folder() -> Path:
@@ -165,32 +177,17 @@ def save_entry(im: IntegralModel, folder: Path, key: str, ingredients: dict) -> 
     man = folder / "manifest.json"
     if man.exists():
         man.unlink()  # an entry being rewritten is invalid until its new manifest exists
-    write_atomic(folder / "core.casadi", im.core.save)
-    write_atomic(folder / "core_lag.casadi", im.core_lag.save)
+    save_graph(folder / f"core{GRAPH}", im.core)
+    save_graph(folder / f"core_lag{GRAPH}", im.core_lag)
     for k in _JACOBIANS:
         if k in im.jacobians:  # built (the linearisation jacobian only once a command needed it)
-            write_atomic(folder / f"jac_{k}.casadi", im.jacobians[k].save)
-    arrays: dict[str, np.ndarray] = {}
-    rf = im.rfa
-    for f in _RFA_FIELDS:
-        v = getattr(rf, f)
-        if sp.issparse(v):
-            v = sp.csr_matrix(v)
-            arrays[f"rfa_{f}_data"], arrays[f"rfa_{f}_indices"], arrays[f"rfa_{f}_indptr"] = v.data, v.indices, v.indptr
-            arrays[f"rfa_{f}_shape"] = np.array(v.shape)
-        else:
-            arrays[f"rfa_{f}"] = np.asarray(v)
-    md = im.modal
-    for f in dataclasses.fields(md):
-        v = getattr(md, f.name)
-        if isinstance(v, np.ndarray) or np.isscalar(v):
-            arrays[f"modal_{f.name}"] = np.asarray(v)
+            save_graph(folder / f"jac_{k}{GRAPH}", im.jacobians[k])
+    arrays = build_data.entry_arrays(im.rfa, im.modal)
     arrays.update(body_aero.entry_arrays(im))  # disturbance inputs on body panels ([integral] bodies)
-    savez_atomic(folder / "constants.npz", **arrays)
+    savez_atomic(folder / "constants.npz", compressed=True, **arrays)  # (the reduced wake's E2G is zeros)
     meta = {"key": key, "ingredients": ingredients, "control_names": list(im.control_names),
-            "output_names": im.outputs.names, "rfa_names": {"inputs": list(rf.inputs), "gusts": list(rf.gusts),
-                                                          "outputs": list(rf.outputs)},
-            "modal_labels": list(md.labels), "wake_reduction": im.wake_reduction, "nA": im.nA}
+            "output_names": im.outputs.names, **build_data.entry_names(im.rfa, im.modal),
+            "wake_reduction": im.wake_reduction, "nA": im.nA}
     write_text_atomic(folder / "meta.json", json.dumps(meta, default=_jsonable))
     _write_manifest(folder, key)
 
@@ -206,10 +203,21 @@ def add_jacobian(folder: Path, key: str, name: str, f: ca.Function) -> None:
     try:
         if not _check_entry(folder, key):
             return
-        write_atomic(folder / f"jac_{name}.casadi", f.save)
+        save_graph(folder / f"jac_{name}{GRAPH}", f)
         _write_manifest(folder, key)
     except OSError:
         pass
+
+
+def save_graph(path: Path, f) -> None:
+    """Write a graph as gzip-compressed ``Function.serialize`` text (:data:`GRAPH`), atomically."""
+    data = gzip.compress(f.serialize().encode(), compresslevel=1, mtime=0)
+    write_atomic(path, lambda tmp: Path(tmp).write_bytes(data))
+
+
+def load_graph(path: Path) -> ca.Function:
+    """The graph of a :func:`save_graph` file."""
+    return ca.Function.deserialize(zlib.decompress(Path(path).read_bytes(), 31).decode())
 
 
 def _check_entry(folder: Path, key: str) -> bool:
@@ -227,23 +235,10 @@ def _check_entry(folder: Path, key: str) -> bool:
 def load_entry(folder: Path, model: Model, speed: float, altitude: float, options: IntegralOptions,
                mach: float) -> IntegralModel:
     """The :class:`IntegralModel` of a checked entry (graphs loaded, light parts rebuilt)."""
-    from ..aero.linear_uvlm import RFAModel
-
     meta = json.loads((folder / "meta.json").read_text())
     with np.load(folder / "constants.npz", allow_pickle=False) as z:
         arrays = {k: z[k] for k in z.files}
-    mfields = {f.name for f in dataclasses.fields(ModalModel)}
-    mkw = {k[6:]: (float(v) if v.ndim == 0 else v) for k, v in arrays.items() if k.startswith("modal_") and k[6:] in mfields}
-    mkw["labels"] = list(meta["modal_labels"])
-    modal = ModalModel(**mkw)
-    rkw: dict[str, Any] = {}
-    for f in _RFA_FIELDS:
-        if f"rfa_{f}" in arrays:
-            rkw[f] = arrays[f"rfa_{f}"]
-        else:
-            rkw[f] = sp.csr_matrix((arrays[f"rfa_{f}_data"], arrays[f"rfa_{f}_indices"], arrays[f"rfa_{f}_indptr"]),
-                                   shape=tuple(arrays[f"rfa_{f}_shape"]))
-    names = meta["rfa_names"]
+    rfa, modal = build_data.restore_constants(arrays, meta)
     im = IntegralModel.__new__(IntegralModel)
     im._build_flight_point(model, speed, altitude, options, mach)
     im._build_structural(model, lambda msg: None, modal=modal)
@@ -251,7 +246,7 @@ def load_entry(folder: Path, model: Model, speed: float, altitude: float, option
     im.qs = None
     im.uvlm = None
     im._projection = None
-    im.rfa = RFAModel(**rkw, inputs=names["inputs"], gusts=names["gusts"], outputs=names["outputs"])
+    im.rfa = rfa
     im.wake_reduction = meta["wake_reduction"]
     from ..flight import atmosphere as isa
 
@@ -259,9 +254,9 @@ def load_entry(folder: Path, model: Model, speed: float, altitude: float, option
     im._build_layouts(meta["control_names"], meta["output_names"])
     if im.nA != int(meta["nA"]):
         raise ValueError("cache entry: lag-state count differs")
-    im._set_functions(ca.Function.load(str(folder / "core.casadi")), LazyFunction(folder / "core_lag.casadi"),
-                      {k: LazyFunction(folder / f"jac_{k}.casadi") for k in _JACOBIANS
-                       if (folder / f"jac_{k}.casadi").exists()})
+    im._set_functions(LazyFunction(folder / f"core{GRAPH}"), LazyFunction(folder / f"core_lag{GRAPH}"),
+                      {k: LazyFunction(folder / f"jac_{k}{GRAPH}") for k in _JACOBIANS
+                       if (folder / f"jac_{k}{GRAPH}").exists()})
     im.cache_entry = folder
     return im
 
@@ -277,7 +272,7 @@ class LazyFunction:
     @property
     def function(self) -> ca.Function:
         if self._f is None:
-            self._f = ca.Function.load(str(self.path))
+            self._f = load_graph(self.path)
         return self._f
 
     def __call__(self, *args):
@@ -285,6 +280,11 @@ class LazyFunction:
 
     def save(self, path: str) -> None:
         self.function.save(path)
+
+    def __getattr__(self, name: str):  # the rest of the Function interface (n_in, buffer, map, ...)
+        if name.startswith("_"):
+            raise AttributeError(name)
+        return getattr(self.function, name)
 
 
 def build_or_load(model: Model, speed: float, altitude: float, options: IntegralOptions | None = None, *,

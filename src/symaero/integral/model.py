@@ -35,10 +35,21 @@ matrices at its Mach number, spline, modes) enter as constant matrices; what dep
 state (kinematics, dynamic pressure with the altitude, the Kutta-Joukowski products, the
 database look-up, the exact speed scaling of the lag system, :mod:`.flight_point`) is symbolic,
 so the jacobians are exact and one build serves every speed and altitude. The graph is
-:attr:`IntegralModel.core` ``(x, u, w, p)`` with the parameters ``p`` of :mod:`.flight_point`
+:attr:`IntegralModel.core` ``(x, u, w, p)`` with the parameters ``p`` of :mod:`.layouts`
 (``function`` is it at their defaults); :mod:`.cache` saves and loads builds, :mod:`.mass_cases`
-builds the mass cases of one aircraft on shared aerodynamic constants. The seed's incremental models 1-4 (table 5.1) are the
-``incremental_model`` option (:data:`INCREMENTAL_MODELS`).
+builds the mass cases of one aircraft on shared aerodynamic constants. The seed's incremental
+models 1-4 (table 5.1) are the ``incremental_model`` option (:data:`INCREMENTAL_MODELS`).
+
+Where the parts live: :class:`IntegralModel` (this module) is the facade that builds a model
+file into the constants of :class:`~.build_data.BuildData` (:attr:`IntegralModel.data`: modes,
+spline, force summation, quasi-steady data, RFA form, the integration options as
+:class:`~.build_data.Strategy` flags); :func:`.equations.equations` is the model as one plain
+function of that data and ``(x, u, w, p)``, :mod:`.graphs` its CasADi graphs and jacobians;
+:mod:`.layouts` names the blocks of every vector (:attr:`IntegralModel.layouts`: state, inputs,
+disturbance, outputs, parameters ``p`` with units and defaults), which trim, linearisation,
+simulation and the partitioned integrator address by name. The model file's engines,
+accelerometers and monitor stations are placed on the structure by :mod:`.stations`; the wake
+reduction is :func:`.wake_reduction.reduce_wake`.
 """
 
 from __future__ import annotations
@@ -53,24 +64,26 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..aero.flow import BODY_TO_GEOMETRY
-from ..casadi_tools import constant_matrix
 from ..aero.linear_uvlm import LinearUVLM, OutputSet
 from ..aero.steady import SteadyVLM
 from ..coupling.femspline import Spline, build_spline
 from ..errors import ModelError
 from ..flight import atmosphere as isa
-from ..flight.atmosphere import G0
+from ..flight.atmosphere import G0  # noqa: F401  (the one definition, flight.atmosphere; re-exported)
 from ..flight.layout import SignalLayout
-from ..flight.trim import RIGID_STATE
-from ..flight.loads import MonitorStation, monitor_station_matrix, station_load_names
-from ..flight.rigid_body import ElasticModes, Engine, EquationsOfMotion, MassProperties
+from ..flight.loads import monitor_station_matrix
 from ..geometry.lattice import Lattice, build_lattice
 from ..model.definition import Model
 from ..structure.modes import ModalModel, free_free_modes
-from ..structure.stick import StructuralModel, build_structure
-from . import flight_point as fp
+from ..structure.stick import build_structure
+from .build_data import BuildData, Strategy, mass_properties
 from .database_loads import DatabaseQuasiSteady
-from .wake_resolvent import resolvent_rows
+from .equations import CORE_OUTPUTS
+from .graphs import LAG_OUTPUTS, LazyJacobians, build_graphs, linearisation_from_core, model_functions
+from .layouts import PARAMETER_LAYOUT, SIX_DOF, build_layouts, parameter_defaults
+from .stations import (accelerometers_of, drag_nodal_matrix, engines_of, monitor_stations,  # noqa: F401  (re-exported)
+                       thrust_nodal_matrix)
+from .wake_reduction import reduce_wake
 from .quasi_steady import QuasiSteadyAero
 
 
@@ -80,31 +93,6 @@ from .quasi_steady import QuasiSteadyAero
 #: aerodynamics", "Model 4: in addition unsteady aerodynamics"; Model 1 is rigid)
 from ..choices import INCREMENTAL_MODELS, INTEGRATIONS  # noqa: E402  (one list, also used by the CLI parser)
 
-#: outputs of the core graph :attr:`IntegralModel.core` (``L_g``: nodal loads of the force summation)
-CORE_OUTPUTS = ("xdot", "y", "F_aero", "M_aero", "F_total", "M_total", "rho", "etadd", "L_g")
-
-
-class LazyJacobians(dict):
-    """The model's jacobian graphs by name, each built on first use from its builder.
-
-    The linearisation jacobian of a model with a long unreduced wake costs tens of seconds of AD
-    (the DC3's 2150 lag states: 46 s), and trim and simulation never need it; it is built only
-    when :func:`~symaero.integral.linearise.linearise_integral` first asks. ``on_build(name, f)``
-    (the build cache) is told of every graph built here. ``name in jacobians``: already built.
-    """
-
-    def __init__(self, built: dict | None = None, builders: dict | None = None) -> None:
-        super().__init__(built or {})
-        self.builders: dict = dict(builders or {})
-        self.on_build = None
-
-    def __missing__(self, name: str):
-        if name not in self.builders:
-            raise KeyError(name)
-        f = self[name] = self.builders[name]()
-        if self.on_build is not None:
-            self.on_build(name, f)
-        return f
 
 
 @dataclass(frozen=True)
@@ -159,89 +147,6 @@ class IntegralOptions:
         return cls(**{f.name: t[f.name] for f in dataclasses.fields(cls) if f.name in t})
 
 
-def engines_of(model: Model, cg: np.ndarray) -> list[Engine]:
-    """Engines of the ``[[engine]]`` tables, positions relative to the CG in body axes."""
-    out = []
-    for e in model.extra.get("engine", []):
-        pos = np.asarray(e["position"], float)
-        d = np.asarray(e["direction"], float)
-        items = [(e["name"], pos, d)]
-        if e["symmetric"]:
-            items.append((e["name"] + "_port", pos * [1, -1, 1], d * [1, -1, 1]))
-        for name, p, dd in items:
-            out.append(Engine(name, tuple(BODY_TO_GEOMETRY @ (p - cg)), tuple(BODY_TO_GEOMETRY @ dd)))
-    return out
-
-
-def accelerometers_of(model: Model, nodes: np.ndarray, cg: np.ndarray) -> list[tuple[str, np.ndarray, int]]:
-    """``(name, position relative to the CG in body axes, nearest g-set node)`` of the
-    ``[[accelerometer]]`` tables."""
-    out = []
-    for a in model.extra.get("accelerometer", []):
-        p = np.asarray(a["position"], float)
-        k = int(np.argmin(np.linalg.norm(nodes - p, axis=1)))
-        out.append((a["name"], BODY_TO_GEOMETRY @ (p - cg), k))
-    return out
-
-
-def monitor_stations(model: Model, structure: StructuralModel, cg: np.ndarray) -> list[MonitorStation]:
-    """Loads monitor stations of the ``[[monitor]]`` tables on the ``g``-set nodes.
-
-    Local load axes (Fig. 5.6): x along the beam towards the summed side, z normal to it
-    (geometry +z, or +y on a beam running along z), y = z x x.
-    """
-    nodes = structure.g_positions
-    beams = structure.node_beam()[structure.g_nodes]
-    out = []
-    ax = {"x": 0, "y": 1, "z": 2}
-    for ti, m in enumerate(model.extra.get("monitor", [])):
-        sel = beams == m["beam"]
-        if not np.any(sel):
-            raise ModelError(model.path, f"monitor[{ti}]", "beam", f"no structural beam named '{m['beam']}'")
-        k = ax[m["coordinate"]]
-        halves = [1.0, -1.0] if m["both_sides"] else [1.0]
-        for sgn in halves:
-            for s in m["stations"]:
-                st = sgn * s
-                side = m["side"]
-                if side == "auto":
-                    side = ("forward" if st < cg[0] else "aft") if k == 0 else "outboard"
-                c = nodes[:, k]
-                if side == "forward":
-                    outb = sel & (c < st)
-                    e_x = np.array([-1.0, 0, 0])
-                elif side == "aft":
-                    outb = sel & (c > st)
-                    e_x = np.array([1.0, 0, 0])
-                else:
-                    outb = sel & (sgn * c > s) if k == 1 else sel & (c > st)
-                    e_x = np.zeros(3)
-                    e_x[k] = sgn
-                if not np.any(outb):
-                    raise ModelError(model.path, f"monitor[{ti}]", "stations", f"no '{m['beam']}' node beyond station {st} m")
-                # station point on the beam axis: interpolate the beam nodes at the station coordinate
-                bn = nodes[sel]
-                o = np.argsort(bn[:, k])
-                half = bn[o]
-                if k == 1:
-                    half = half[np.sign(half[:, 1]) == sgn] if np.any(np.sign(half[:, 1]) == sgn) else half
-                pt = np.array([np.interp(st, half[:, k], half[:, i]) for i in range(3)])
-                pt[k] = st
-                n_ref = np.array([0.0, 1.0, 0.0]) if k == 2 else np.array([0.0, 0.0, 1.0])
-                e_z = n_ref - (n_ref @ e_x) * e_x
-                e_z /= np.linalg.norm(e_z)
-                # port stations of a mirrored beam: the mirror image of the starboard frame (left-
-                # handed; moments resolved as pseudo-vectors, :meth:`MonitorStation.matrix`), so a
-                # symmetric load gives equal loads on both sides, up-bending positive on each
-                e_y = np.cross(e_z, e_x) if sgn > 0 else np.cross(e_x, e_z)
-                name = f"{m['beam']}_{m['coordinate']}{st:g}".replace(".", "p").replace("-", "m")
-                out.append(MonitorStation(name, tuple(pt), np.vstack([e_x, e_y, e_z]), tuple(np.flatnonzero(outb))))
-    if model.extra.get("nastran") is not None:  # MONPNT1 stations of a Nastran-format model
-        from ..nastran.model import nastran_stations
-        out += nastran_stations(model, structure)
-    return out
-
-
 class IntegralModel:
     """The integral aircraft model of a model file at one flight point (speed, altitude, Mach).
 
@@ -261,6 +166,18 @@ class IntegralModel:
         Mach number of the influence matrices (Prandtl-Glauert; a build constant, default
         ``speed / a(altitude)``). The lag system is exact at any speed and altitude of the state
         (:mod:`.flight_point`); ``speed`` is its reference speed ``V0``.
+    aero
+        :class:`AeroConstants` of another mass case of the same aircraft (built once).
+
+    Attributes
+    ----------
+    data
+        :class:`~.build_data.BuildData`: the constants the equations are made of.
+    layouts
+        :class:`~.layouts.IntegralLayouts` (``state``, ``inputs``, ``disturbance``, ``outputs``
+        are its layouts; ``parameters`` that of ``p``, ``parameter_defaults`` its values).
+    core, core_lag, jacobians, function, parametric
+        The graphs (:mod:`.graphs`).
     """
 
     def __init__(self, model: Model, speed: float, altitude: float, options: IntegralOptions | None = None,
@@ -303,8 +220,8 @@ class IntegralModel:
             raise ModelError(model.path, "structure", None, "the integral model needs a [structure] table (masses and stiffness)")
         if opt.integration not in INTEGRATIONS:
             raise ModelError(model.path, "integral", "integration", f"'{opt.integration}' is not one of {', '.join(INTEGRATIONS)}")
-        self.parameters = fp.PARAMETER_LAYOUT
-        self.parameter_defaults = fp.parameter_defaults(opt.cd0)
+        self.parameters = PARAMETER_LAYOUT
+        self.parameter_defaults = parameter_defaults(opt.cd0)
 
     def _build_structural(self, model: Model, say, modal: ModalModel | None = None) -> None:
         """Lattice, structure, modes (unless given: a cached build), spline, monitor stations,
@@ -332,27 +249,9 @@ class IntegralModel:
         self.S_mon = monitor_station_matrix(self.structure.g_positions, self.stations)
         self.engines = engines_of(model, self.cg)
         self.accelerometers = accelerometers_of(model, self.structure.g_positions, self.cg)
-        self.thrust_nodal = self._thrust_nodal_matrix(model)
-        area = self.lattice.area / self.lattice.area.sum()
-        share = np.zeros((6 * self.lattice.n_panels, 3))
-        for c in range(3):
-            share[c::6, c] = area
-        self.drag_nodal = np.asarray(self.G.T @ share)  # (6NG, 3) nodal loads per unit drag force
+        self.thrust_nodal = thrust_nodal_matrix(self.structure.g_positions, self.cg, self.engines)
+        self.drag_nodal = drag_nodal_matrix(self.G, self.lattice.area)
         self.n_surface = int(np.count_nonzero(~self.lattice.is_body))
-
-    def _thrust_nodal_matrix(self, model: Model) -> np.ndarray:
-        """(6NG, n_engines) nodal loads per unit thrust: force at the nearest structural node plus
-        the moment of its offset (geometry frame), so thrust enters the force summation (3.4.3)."""
-        nodes = self.structure.g_positions
-        out = np.zeros((6 * nodes.shape[0], len(self.engines)))
-        D = BODY_TO_GEOMETRY
-        for j, e in enumerate(self.engines):
-            p = self.cg + D @ np.asarray(e.position)
-            d = D @ e.unit()
-            k = int(np.argmin(np.linalg.norm(nodes - p, axis=1)))
-            out[6 * k:6 * k + 3, j] = d
-            out[6 * k + 3:6 * k + 6, j] = np.cross(p - nodes[k], d)
-        return out
 
     # -- the UVLM part ----------------------------------------------------------------------
     def wake_step_and_length(self) -> tuple[float, float]:
@@ -377,7 +276,7 @@ class IntegralModel:
             uv = LinearUVLM(surf_model, speed=self.speed, wake_dx=dx, wake_length=length, mach=self.mach)
         if not np.allclose(uv.lattice.centre, lat.centre[ks]):
             raise RuntimeError("surface lattice of the UVLM differs from the full lattice")
-        rows6 = (6 * ks[:, None] + np.arange(6)[None, :]).ravel()
+        rows6 = (SIX_DOF.size * ks[:, None] + np.arange(SIX_DOF.size)[None, :]).ravel()
         Gs = self.G[rows6]  # (6NPs, 6NG)
         modes = {f"eta_{i + 1}": np.asarray(Gs @ self.Phi_E[:, i]).ravel() for i in range(self.nQ)}
         # gust input j: the disturbance velocity normal to lifting panel j (its collocation
@@ -388,7 +287,7 @@ class IntegralModel:
             g = np.zeros(3 * ks.size)
             g[3 * j:3 * j + 3] = nrm[j]
             gusts[f"w_{j}"] = g
-        inputs = uv.inputs(modes=modes or {"none": np.zeros(6 * ks.size)}, gusts=gusts)
+        inputs = uv.inputs(modes=modes or {"none": np.zeros(SIX_DOF.size * ks.size)}, gusts=gusts)
         Y = OutputSet(sp.csr_matrix(Gs.T), [f"P_g_{i}" for i in range(Gs.shape[1])])
         say(f"UVLM: {uv.n_panels} panels, {uv.n_wake} wake rings (dx = {dx:.2f} m, {length:.0f} m)")
         rfa = uv.rfa(inputs, Y)
@@ -413,131 +312,59 @@ class IntegralModel:
                              dataclasses.replace(self.options), self.lattice.centre.copy())
 
     def _reduce_wake(self, tol: float, say, projection: tuple[np.ndarray, np.ndarray] | None = None) -> None:
-        """Per-wake-column balanced truncation of the lag states (2.4.2), in place on the RFA.
+        """Per-wake-column balanced truncation of the lag states (:func:`.wake_reduction.reduce_wake`),
+        in place on the RFA (with ``projection``, that of another mass case)."""
+        self.rfa, self._projection, self.wake_reduction = reduce_wake(
+            self.rfa, self.uvlm.wake.column, np.hstack([self.Phi_R, self.Phi_E]), self.nE, self.speed,
+            self.model.reference.c, tol, say, projection)
 
-        The lag system ``x_A' = R x_A + [E1 E2 E1G] {etadot; etaddot; wdot}``, ``y = D x_A`` is
-        reduced column by column; the incremental form's steady part (``A0``...) is untouched,
-        so the static loads stay exact. The error is measured on the generalised loads
-        ``[Phi_R Phi_E]^T D`` over ``0 < k <= 2``.
-
-        ``projection = (W, V)`` of another mass case of the same aircraft is applied instead of
-        a new one: the inputs ``E1 = W_A D1 Phi``, ``E2 = W_A D2 Phi`` of any mode set lie in the
-        span of the gust inputs ``E1G = -W_A`` (a panel's normalwash), which the projection
-        was balanced for, and the outputs ``D`` (all nodal loads) do not depend on the modes.
-        """
-        from ..analysis.balanced import project
-        from ..analysis.column_balanced import column_projection
-        from ..analysis.systems import SparseStateSpace as LTI
-
-        rf = self.rfa
-        nE = self.nE
-        Bl = np.hstack([rf.E1[:, :nE], rf.E2[:, :nE], rf.E1G])
-        w = self.uvlm.wake
-        columns = [np.flatnonzero(w.column == c) for c in np.unique(w.column)]
-        sysf = LTI(sp.csr_matrix(rf.R), Bl, rf.D, np.zeros((rf.D.shape[0], Bl.shape[1])))
-        t0 = time.perf_counter()
-        if projection is None:
-            W, V, orders, _ = column_projection(sysf, columns, tol=tol)
-        else:
-            W, V = projection
-        self._projection = (W, V)
-        Ar, Br, Cr = project(sysf.A, sysf.B, sysf.C, W, V)
-        # error on the generalised loads over the band k <= 2 (semichord reduced frequency)
-        YD = np.hstack([self.Phi_R, self.Phi_E]).T @ rf.D  # generalised loads per lag state
-        YC = np.hstack([self.Phi_R, self.Phi_E]).T @ Cr
-        k = np.linspace(0.05, 2.0, 10)
-        omega = 2 * k * self.speed / self.model.reference.c
-        Rs = sp.csc_matrix(rf.R)
-        err = 0.0
-        for om in omega:
-            # few outputs, many inputs: the transposed system for the output rows, the wake's
-            # dense rows by Woodbury (a direct sparse LU fills in: wake_resolvent)
-            Z = resolvent_rows(Rs, YD, om)
-            Gf = Z.T @ Bl
-            Gr = YC @ np.linalg.solve(1j * om * np.eye(Ar.shape[0]) - Ar, Br)
-            err = max(err, float(np.abs(Gf - Gr).max() / np.abs(Gf).max()))
-        self.rfa = dataclasses.replace(rf, R=Ar, E1=np.hstack([Br[:, :nE], np.zeros((Ar.shape[0], rf.E1.shape[1] - nE))]),
-                                       E2=np.hstack([Br[:, nE:2 * nE], np.zeros((Ar.shape[0], rf.E2.shape[1] - nE))]),
-                                       E1G=Br[:, 2 * nE:], E2G=np.zeros((Ar.shape[0], rf.E1G.shape[1])), D=Cr)
-        self.wake_reduction = {"full_order": int(Rs.shape[0]), "reduced_order": int(Ar.shape[0]),
-                               "max_rel_error": err, "tol": tol, "seconds": time.perf_counter() - t0}
-        say(f"wake lag states reduced {Rs.shape[0]} -> {Ar.shape[0]} (column-balanced, tol {tol:g}; "
-            f"max relative error of the generalised loads {err:.2e} for k <= 2)")
-
-    # -- layouts -------------------------------------------------------------------------------
+    # -- layouts and build data ----------------------------------------------------------------
     def _build_layouts(self, control_names: list[str], output_names: list[str] | None = None) -> None:
-        """Equations of motion, state/input/disturbance (and output) layouts, mass properties."""
+        """Equations of motion, named layouts (:mod:`.layouts`), mass properties and the
+        :class:`~.build_data.BuildData` of the build (:attr:`data`)."""
         opt = self.options
-        nE = self.nE
+        # (quasi-flexible: the elastic coordinates are eliminated by the static equilibrium)
         unsteady = opt.aerodynamics == "unsteady" and opt.structure != "quasi-flexible"
         nA = self.rfa.R.shape[0] if unsteady else 0
-        modes = ElasticModes(np.eye(nE), np.diag(2 * self.modal.damping[:nE] * self.modal.omega[:nE]),
-                             np.diag(self.modal.omega[:nE] ** 2), tuple(str(i + 1) for i in range(nE)))
-        self.eom = EquationsOfMotion(self.engines, modes if nE and opt.structure == "flexible" else None)
-        blocks = [(b.name, b.elements) for b in self.eom.state.blocks]
-        # (quasi-flexible: the elastic coordinates are eliminated by the static equilibrium)
-        if nA:
-            blocks.append(("x_A", [f"x_A_{i}" for i in range(nA)]))
-        self.state = SignalLayout.from_blocks(blocks)
-        ctrl = list(control_names)
-        self.inputs = SignalLayout.from_blocks([("controls", ctrl), ("thrust", [e.name for e in self.engines])])
-        ns = self.n_surface
-        self.disturbance = SignalLayout.from_blocks([("w_gust", [f"w_{j}" for j in range(ns)]),
-                                                     ("w_gust_dot", [f"wdot_{j}" for j in range(ns)])])
+        strategy = Strategy.of(opt.integration, opt.structure, self.nE)
+        self.eom, self.layouts = build_layouts(self.engines, self.modal.omega, self.modal.damping, self.nE,
+                                               strategy.dynamic, nA, control_names, self.n_surface, output_names)
         self.nA = nA
-        self.mass = MassProperties(self.modal.total_mass, *_inertia_components(self.modal.inertia_body))
-        self.control_names = tuple(ctrl)
+        self.mass = mass_properties(self.modal)
+        self.control_names = tuple(control_names)
         self.control_limits: dict[str, tuple[float, float]] = {}
-        if output_names is not None:
-            self.outputs = SignalLayout.from_blocks([("y", list(output_names))])
+        self.data = BuildData(self.speed, self.mach, self.model.reference, strategy, self.nE, self.nQ, self.qs, self.G,
+                              self.rfa, self.modal.omega, self.modal.damping, self.modal.total_mass, self.Phi_R, self.Phi_E,
+                              self.structure.M_gg, self.S_mon, self.stations, self.accelerometers, self.engines,
+                              self.thrust_nodal, self.drag_nodal, self.eom, self.mass, self.layouts)
+
+    @property
+    def state(self) -> SignalLayout:
+        """Layout of the state ``x`` (:mod:`.layouts`)."""
+        return self.layouts.state
+
+    @property
+    def inputs(self) -> SignalLayout:
+        """Layout of the input ``u``: controls, thrust."""
+        return self.layouts.inputs
+
+    @property
+    def disturbance(self) -> SignalLayout:
+        """Layout of the disturbance ``w``: normalwash at the gust inputs and its rate."""
+        return self.layouts.disturbance
+
+    @property
+    def outputs(self) -> SignalLayout:
+        """Layout of the outputs ``y``."""
+        return self.layouts.outputs
 
     def _build_function(self) -> None:
-        """The graph: :attr:`core` ``(x, u, w, p)`` and :attr:`core_lag` ``(x_s, u, L, p)`` (the
-        partitioned form, lag and gust loads ``L`` as an input), from :meth:`_equations`."""
+        """The graphs :attr:`core` ``(x, u, w, p)``, :attr:`core_lag` ``(x_s, u, L, p)`` and their
+        jacobians from the build data (:func:`.graphs.build_graphs`)."""
         self._build_layouts(self.qs.control_names)
-        nA = self.nA
-        x = ca.MX.sym("x", self.state.size)
-        u = ca.MX.sym("u", self.inputs.size)
-        w = ca.MX.sym("w", self.disturbance.size)
-        p = ca.MX.sym("p", self.parameters.size)
-        ex = self._equations(x, u, w, nA, p=p)
-        self.outputs = SignalLayout.from_blocks([("y", ex["y_names"])])
-        core = ca.Function("integral_core", [x, u, w, p], [ex[k] for k in CORE_OUTPUTS], ["x", "u", "w", "p"],
-                           list(CORE_OUTPUTS))
-        nS = self.state.size - nA
-        xs = ca.MX.sym("x_s", nS)
-        L = ca.MX.sym("L", self.Phi_R.shape[0])
-        el = self._equations(ca.vertcat(xs, ca.DM.zeros(nA)), u, ca.DM(self.zero_disturbance()), 0, lag_loads=L, p=p)
-        core_lag = ca.Function("integral_core_lag", [xs, u, L, p], [el["xdot"][:nS], el["y"], el["etadd"]],
-                               ["x_s", "u", "L", "p"], ["xs_dot", "y", "etadd"])
-        # the jacobians the analyses need, by AD of the inline graph (through a call of a saved
-        # Function, AD is several times slower): the partitioned part now, the linearisation in
-        # still air when first needed (LazyJacobians)
-        e0 = self._equations(x, u, ca.DM(self.zero_disturbance()), nA, p=p)
-        sl = self.state.split(ca.vertcat(xs, ca.DM.zeros(nA)))
-        f_lag = ca.vertcat(el["xdot"][:nS], sl["eta_dot"], el["etadd"]) if "eta_dot" in sl else el["xdot"][:nS]
-        jac_lag = ca.Function("integral_jacobian_lag", [xs, u, L, p], [ca.jacobian(f_lag, xs), ca.jacobian(f_lag, L)],
-                              ["x_s", "u", "L", "p"], ["J_xs", "J_L"])
-        self._set_functions(core, core_lag, LazyJacobians({"lag": jac_lag}, {"linearisation": lambda: self._linearisation_function(
-            x, u, p, e0["xdot"], e0["y"], e0["F_total"], e0["M_total"])}))
-
-    def _linearisation_function(self, x, u, p, xdot, y, F, M) -> ca.Function:
-        """``(x, u, p) -> A, B, C, D, Lx, Lu`` of expressions of the model in still air (outputs
-        ``{x_rigid; y}``, loads ``{F_total; M_total}``)."""
-        y0 = ca.vertcat(x[[self.state.index(k) for k in RIGID_STATE.names]], y)
-        loads = ca.vertcat(F, M)
-        return ca.Function("integral_linearisation", [x, u, p],
-                           [ca.jacobian(xdot, x), ca.jacobian(xdot, u), ca.jacobian(y0, x), ca.jacobian(y0, u),
-                            ca.jacobian(loads, x), ca.jacobian(loads, u)], ["x", "u", "p"], ["A", "B", "C", "D", "Lx", "Lu"])
-
-    def _linearisation_from_core(self) -> ca.Function:
-        """The linearisation jacobian by AD through a call of :attr:`core` (a model loaded from the
-        cache whose entry does not hold it yet)."""
-        x = ca.MX.sym("x", self.state.size)
-        u = ca.MX.sym("u", self.inputs.size)
-        p = ca.MX.sym("p", self.parameters.size)
-        ex = dict(zip(CORE_OUTPUTS, self.core(x, u, ca.DM(self.zero_disturbance()), p)))
-        return self._linearisation_function(x, u, p, ex["xdot"], ex["y"], ex["F_total"], ex["M_total"])
+        core, core_lag, jacobians, y_names = build_graphs(self.data)
+        self.layouts = self.data.layouts = self.layouts.with_outputs(y_names)
+        self._set_functions(core, core_lag, jacobians)
 
     def _set_functions(self, core: ca.Function, core_lag: ca.Function, jacobians: dict[str, ca.Function]) -> None:
         """Install the two core graphs and their jacobians (built or loaded from the cache) and the
@@ -545,15 +372,23 @@ class IntegralModel:
         :attr:`parametric` ``(x, u, w, p) -> (xdot, y)``."""
         self.core, self.core_lag = core, core_lag
         self.jacobians = jacobians if isinstance(jacobians, LazyJacobians) else LazyJacobians(jacobians)
-        self.jacobians.builders.setdefault("linearisation", self._linearisation_from_core)
-        x = ca.MX.sym("x", self.state.size)
-        u = ca.MX.sym("u", self.inputs.size)
-        w = ca.MX.sym("w", self.disturbance.size)
-        p = ca.MX.sym("p", self.parameters.size)
-        out = core(x, u, w, p)
-        self.parametric = ca.Function("integral_model_p", [x, u, w, p], [out[0], out[1]], ["x", "u", "w", "p"], ["xdot", "y"])
-        out0 = core(x, u, w, ca.DM(self.parameter_defaults))
-        self.function = ca.Function("integral_model", [x, u, w], [out0[0], out0[1]], ["x", "u", "w"], ["xdot", "y"])
+        self.jacobians.builders.setdefault("linearisation", lambda: linearisation_from_core(self.core, self.layouts))
+        self._derived = None  # function and parametric, made on first use (a cached core loads then)
+
+    def _derived_functions(self) -> tuple[ca.Function, ca.Function]:
+        if self._derived is None:
+            self._derived = model_functions(self.core, self.layouts, self.parameter_defaults)
+        return self._derived
+
+    @property
+    def parametric(self) -> ca.Function:
+        """``(x, u, w, p) -> (xdot, y)`` (a call of :attr:`core`)."""
+        return self._derived_functions()[0]
+
+    @property
+    def function(self) -> ca.Function:
+        """``(x, u, w) -> (xdot, y)``: :attr:`parametric` at :attr:`parameter_defaults`."""
+        return self._derived_functions()[1]
 
     def linearisation_jacobians(self, x: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, ...]:
         """``A, B, C, D, Lx, Lu`` of :func:`symaero.flight.trim.linearise` at ``(x, u)`` in still
@@ -570,9 +405,10 @@ class IntegralModel:
 
     def lag_equations(self, xs, u, L, p=None) -> dict:
         """``xdot`` (rigid and elastic rows), ``y`` and ``etadd`` of the partitioned form: the lag
-        and gust loads per q at the state's speed are the input ``L`` (a call of :attr:`core_lag`)."""
+        and gust loads per q at the state's speed are the input ``L`` (a call of :attr:`core_lag`); also
+        ``y_other`` (``y`` without the station rows) and ``L_g`` (nodal loads, station rows = ``S_mon L_g``)."""
         pv = ca.DM(self.parameter_defaults) if p is None else p
-        return dict(zip(("xdot", "y", "etadd"), self.core_lag(xs, u, L, pv)))
+        return dict(zip(LAG_OUTPUTS, self.core_lag(xs, u, L, pv)))
 
     @property
     def input_names(self) -> list[str]:
@@ -605,14 +441,11 @@ class IntegralModel:
         """Weights of the states in the eigenvector participation measure of the mode classifier:
         velocities per airspeed, elastic coordinates as their largest nodal translation over the
         half-span (rates also over the mode's circular frequency)."""
-        names = self.state.names
-        out = np.ones(len(names))
-        for i, n in enumerate(names):
-            if n in ("u", "v", "w"):
-                out[i] = 1.0 / speed
+        out = np.ones(self.state.size)
+        out[self.state["V_B"]] = 1.0 / speed
         half = 0.5 * self.model.reference.b
         for k in range(self.nE):
-            trans = self.Phi_E[:, k].reshape(-1, 6)[:, :3]
+            trans = self.Phi_E[:, k].reshape(-1, SIX_DOF.size)[:, SIX_DOF["translation"]]
             d = float(np.linalg.norm(trans, axis=1).max()) / half
             if f"eta_{k + 1}" in self.state:
                 out[self.state.index(f"eta_{k + 1}")] = d
@@ -625,181 +458,9 @@ class IntegralModel:
 
     def full_state(self, x_equilibrium: np.ndarray) -> np.ndarray:
         """A state of :meth:`equilibrium_view` padded with the (zero) lag states."""
-        return np.concatenate([np.asarray(x_equilibrium, float), np.zeros(self.nA)])
-
-    def _equations(self, x, u, w, nA, lag_loads=None, p=None):
-        """Expressions of the model. ``lag_loads`` (optional, ``(6NG,)`` nodal loads per q at the
-        state's speed) replaces the lag and gust loads ``(D x_A + A0G w) / s + A1G wdot / s^2``
-        (for partitioned integrators that advance the linear lag system themselves and pass
-        ``w = 0``); the returned dict then still holds ``xdot`` with the lag rows."""
-        opt = self.options
-        nE = self.nE
-        s = self.state.split(x)
-        ui = self.inputs.split(u)
-        wi = self.disturbance.split(w)
-        V_B, om_B, Th = s["V_B"], s["omega_B"], s["Theta"]
-        h = -s["r_G"][2]
-        pv = self.parameters.split(ca.DM(self.parameter_defaults) if p is None else p)
-        rho = fp.density(h, pv["dT_isa"])
-        D = ca.DM(BODY_TO_GEOMETRY)
-        V_geom = -ca.mtimes(D, V_B)          # air relative to the aircraft (still air)
-        om_geom = ca.mtimes(D, om_B)
-        V = ca.norm_2(V_B)
-        q = 0.5 * rho * V**2
-        # reduced-time lag system: the RFA matrices of the build speed V0 scaled exactly by
-        # s = V/V0 of the state (module flight_point; SPEED_POWER)
-        s_V = fp.speed_ratio(V, self.speed)
-
-        def sc(name):
-            return fp.scale(name, s_V)
-
-        integration = opt.integration
-        flexible = nE > 0 and opt.structure == "flexible"
-        qflex = nE > 0 and opt.structure == "quasi-flexible"
-        PhiE = self.Phi_E
-        # quasi-steady nodal loads of the database: rigid (4.2.1) or quasi-flexible (4.2.2, 4.2.3)
-        P_qs = self._quasi_steady_nodal_loads(V_geom, om_geom, ui["controls"], rho, q,
-                                              quasi_flexible=integration != "rigid-database")
-        rf = self.rfa
-        gust, gustd = wi["w_gust"], wi["w_gust_dot"]
-        if lag_loads is not None:  # lag and gust loads per q at the state's speed (partitioned.py)
-            y_uv = lag_loads
-        else:
-            y_uv = sc("A0G") * ca.mtimes(ca.DM(rf.A0G), gust) + sc("A1G") * ca.mtimes(ca.DM(rf.A1G), gustd)
-            if nA:
-                y_uv = y_uv + sc("D") * ca.mtimes(ca.DM(rf.D), s["x_A"])
-        PhiEt = constant_matrix(PhiE.T[:nE]) if nE else None
-        # generalised elastic forces of the database (Q_ER + Q_EC; zero in 4.2.3) and of the
-        # engines (Q_Eadd: thrust on the pylons bends the wing)
-        Q_db = ca.mtimes(PhiEt, P_qs) if nE and integration != "incremental-gust" else ca.DM.zeros(nE)
-        Q_add = (ca.mtimes(constant_matrix(PhiE.T[:nE] @ self.thrust_nodal), ui["thrust"])
-                 if nE and self.engines else ca.DM.zeros(nE))
-        K = np.diag(self.modal.omega[:nE] ** 2)
-        A0E = PhiE.T[:nE] @ rf.A0[:, :nE]
-        if integration == "residual-model" and nE:
-            # 4.2.2: the UVLM's steady stiffness acts on the deflection beyond the quasi-static
-            # one of the database loads, eta_E0 = K_EE^-1 (Q_ER + Q_EC) (thrust is not in the
-            # database's corrections, so Q_Eadd is left out of eta_E0)
-            eta0 = ca.mtimes(ca.DM(np.diag(1.0 / self.modal.omega[:nE] ** 2)), Q_db)
-        else:
-            eta0 = ca.DM.zeros(nE)
-        if flexible:
-            eta, etad = s["eta"], s["eta_dot"]
-            y_uv = (y_uv + ca.mtimes(constant_matrix(rf.A0[:, :nE]), eta - eta0)
-                    + sc("A1") * ca.mtimes(constant_matrix(rf.A1[:, :nE]), etad))
-            B = np.diag(2 * self.modal.damping[:nE] * self.modal.omega[:nE])
-            Qn = Q_db + Q_add + q * ca.mtimes(PhiEt, y_uv)
-            A2E = PhiE.T[:nE] @ rf.A2[:, :nE]  # (nE, nE)
-            Meff = ca.DM.eye(nE) - q * sc("A2") * ca.DM(A2E)
-            etadd = ca.solve(Meff, Qn - ca.mtimes(constant_matrix(B), etad) - ca.mtimes(constant_matrix(K), eta))
-            y_uv = y_uv + sc("A2") * ca.mtimes(constant_matrix(rf.A2[:, :nE]), etadd)
-        elif qflex:
-            # static elastic equilibrium at every instant:
-            # K eta = Q_db + Q_add + q Phi^T (A0 (eta - eta0) + y_rest)
-            eta = self._quasi_static(q, Q_db + Q_add + q * ca.mtimes(PhiEt, y_uv) - q * ca.mtimes(ca.DM(A0E), eta0), nE)
-            y_uv = y_uv + ca.mtimes(constant_matrix(rf.A0[:, :nE]), eta - eta0)
-            etadd = ca.DM.zeros(nE)
-        else:
-            etadd = ca.DM.zeros(0)
-        P_g = P_qs + q * y_uv
-        # drag polar (induced + viscous, along the relative wind), distributed over all panels in
-        # proportion to their area (forces at the panel centres) so that it enters the nodal loads
-        F_lift = ca.mtimes(D, ca.mtimes(constant_matrix(self.Phi_R.T[:3]), P_g))  # geometry-axis resultant
-        Fd = self.qs.drag_force(V_geom, F_lift, rho, cd0=pv["cd0"])
-        P_g = P_g + ca.mtimes(constant_matrix(self.drag_nodal), Fd)
-        QR = ca.mtimes(constant_matrix(self.Phi_R.T), P_g)  # body-axis force and moment about the CG
-        F_B = QR[0:3]
-        M_B = QR[3:6]
-        thrust = ui["thrust"]
-        mp = self.mass  # (built once, _build_layouts)
-        M_B_aero = M_B
-        Q_E = (Q_db + Q_add + q * ca.mtimes(PhiEt, y_uv)) if flexible else ca.MX(0, 1)
-        xdot_rb = self.eom.rhs(x[: self.eom.state.size], thrust, F_B, M_B, Q_E, ca.DM(mp.vector()))
-        parts = [xdot_rb]
-        if nA:
-            rdot = sc("R") * ca.mtimes(constant_matrix(rf.R), s["x_A"]) + ca.mtimes(ca.DM(rf.E1G), gustd)
-            if flexible:
-                rdot = rdot + sc("E1") * ca.mtimes(ca.DM(rf.E1), etad) + ca.mtimes(ca.DM(rf.E2), etadd)
-            parts.append(rdot)
-        xdot = ca.vertcat(*parts)
-        # outputs
-        a_R = self.eom.load_acceleration(x[: self.eom.state.size], xdot_rb, ca.DM(mp.vector()))
-        M_gg = self.structure.M_gg
-        P_ext = P_g + (ca.mtimes(constant_matrix(self.thrust_nodal), thrust) if self.engines else 0)
-        L_g = P_ext - ca.mtimes(constant_matrix(M_gg @ self.Phi_R), a_R)
-        if flexible:
-            L_g = L_g - ca.mtimes(constant_matrix(M_gg @ PhiE[:, :nE]), etadd)
-        mon = ca.mtimes(constant_matrix(self.S_mon), L_g) if self.stations else ca.DM.zeros(0)
-        S, c, b = self.model.reference.S, self.model.reference.c, self.model.reference.b
-        alpha = ca.atan2(V_B[2], V_B[0])
-        beta = ca.asin(V_B[1] / V)
-        Fa_geom = ca.mtimes(D, F_B)
-        e_l = ca.vertcat(-ca.sin(alpha), 0, ca.cos(alpha))
-        CL = ca.dot(Fa_geom, e_l) / (q * S)
-        F_T, M_T = self.eom.thrust_loads(thrust)
-        n_z = -(F_B[2] + F_T[2]) / (self.modal.total_mass * G0)  # body-axis load factor
-        names = ["V", "alpha", "beta", "CL", "n_z", "Fx", "Fy", "Fz", "Mx", "My", "Mz"]
-        outs = [V, alpha, beta, CL, n_z, F_B, M_B]
-        if flexible or qflex:
-            names += [f"eta_{i + 1}" for i in range(nE)]
-            outs.append(eta)
-        names += station_load_names(self.stations)
-        outs.append(mon)
-        for name, r_b, node in self.accelerometers:
-            names += [f"n_x_{name}", f"n_y_{name}", f"n_z_{name}"]
-            outs.append(self._point_load_factor(a_R, om_B, r_b, node, etadd if flexible else None))
-        # ``y_other``: the outputs without the station block (whose rows are S_mon L_g), for callers
-        # that form the station loads of many samples as one matrix product
-        k_mon = next(i for i, o in enumerate(outs) if o is mon)
-        return {"xdot": xdot, "y": ca.vertcat(*outs), "y_names": names, "F_aero": F_B, "M_aero": M_B_aero, "L_g": L_g,
-                "y_other": ca.vertcat(*(o for i, o in enumerate(outs) if i != k_mon)),
-                "F_total": F_B + F_T, "M_total": M_B_aero + M_T, "rho": rho, "etadd": etadd,
-                "q": q}
-
-    def _point_load_factor(self, a_R, om_B, r_b: np.ndarray, node: int, etadd):
-        """Load factors ``(n_x, n_y, n_z)`` at a point (body axes; ``n_z`` positive up, 1 in level flight).
-
-        Specific force of the rigid motion ``a + omegadot x r + omega x (omega x r)`` (``a_R`` of
-        3.4.3, the gravity already subtracted) plus the elastic acceleration of the nearest node
-        ``Phi_E eta_ddot``; ``n = (f_x, f_y, -f_z) / g0``.
-        """
-        r = ca.DM(r_b)
-        f = a_R[0:3] + ca.cross(a_R[3:6], r) + ca.cross(om_B, ca.cross(om_B, r))
-        if etadd is not None:
-            trans = BODY_TO_GEOMETRY @ self.Phi_E[6 * node:6 * node + 3, :self.nE]
-            f = f + ca.mtimes(ca.DM(trans), etadd)
-        return ca.vertcat(f[0], f[1], -f[2]) / G0
-
-    def _quasi_steady_nodal_loads(self, V_geom, om_geom, controls, rho, q, quasi_flexible: bool):
-        """Nodal loads ``G_Ag^T P_A^NL`` of the quasi-steady data, rigid or quasi-flexible (4.2).
-
-        A tabulated database supplies its own quasi-flexible tables. With the VLM's unit
-        solutions the quasi-flexible loads are formed here, exactly as a database generator
-        would: the static elastic equilibrium of the free aircraft in the modes of the model,
-        ``(K_EE - q Phi^T A0) eta_qs = Phi^T P^NL(rigid)``, and ``P^NL(qflex) = P^NL(rigid) + q A0 eta_qs``
-        with the UVLM's steady aerodynamic stiffness ``A0`` (mean axes: the free-free modes take
-        no load from the rigid-body accelerations). Hence, with these data, 4.2.1, 4.2.2 and
-        4.2.3 have the same static equilibria (the static aeroelastic effect counted once).
-        """
-        if isinstance(self.qs, DatabaseQuasiSteady):
-            Gt = constant_matrix(self.G.T)
-            if quasi_flexible:
-                return ca.mtimes(Gt, self.qs.panel_loads(V_geom, om_geom, controls, rho, flexible=True))
-            P_r = ca.mtimes(Gt, self.qs.panel_loads(V_geom, om_geom, controls, rho))
-        else:  # G_Ag^T folded into the unit-solution constants (no 6NP panel vector in the graph)
-            P_r = self.qs.nodal_loads(V_geom, om_geom, controls, rho, self.G.T)
-        if not quasi_flexible or not self.nQ:
-            return P_r
-        eta_qs = self._quasi_static(q, ca.mtimes(constant_matrix(self.Phi_E.T), P_r), self.nQ)
-        return P_r + q * ca.mtimes(constant_matrix(self.rfa.A0[:, :self.nQ]), eta_qs)
-
-    def _quasi_static(self, q, Q, n: int):
-        """Static elastic equilibrium in the first ``n`` modes: ``eta = (K_EE - q Phi^T A0)^-1 Q``
-        (the free-free modes of mean axes take no load from the rigid-body accelerations; the
-        UVLM's steady aerodynamic stiffness ``A0`` does not depend on the speed)."""
-        K = np.diag(self.modal.omega[:n] ** 2)
-        A0E = self.Phi_E.T[:n] @ self.rfa.A0[:, :n]
-        return ca.solve(ca.DM(K) - q * ca.DM(A0E), Q)
+        x = self.state.zeros()
+        x[self.layouts.structural_slice] = x_equilibrium
+        return x
 
     # -- convenience ---------------------------------------------------------------------------
     def zero_disturbance(self) -> np.ndarray:
@@ -809,7 +470,7 @@ class IntegralModel:
         """Disturbance input of a uniform vertical (upward) gust ``w`` and its rate: the normal
         components ``w n_z`` at the lifting panels."""
         nz = self.surface_normals()[:, 2]
-        return np.concatenate([w * nz, wdot * nz])
+        return self.disturbance.stack({"w_gust": w * nz, "w_gust_dot": wdot * nz})
 
     def surface_points(self) -> np.ndarray:
         """Collocation points of the lifting-surface panels (where the gust is evaluated); with
@@ -838,7 +499,7 @@ class IntegralModel:
         pts = body_points(self.surface_points(), self.cg)
         nb = self.surface_normals() @ BODY_TO_GEOMETRY  # geometry -> body (the matrix is its own inverse)
         wn, wnd = panel_normalwash(field, s["r_G"], s["Theta"], s["V_B"], s["omega_B"], pts, nb, t)
-        return ca.vertcat(wn, wnd)
+        return self.disturbance.stack({"w_gust": wn, "w_gust_dot": wnd}, symbolic=True)
 
     def field_function(self, field, parameters: ca.MX | None = None,
                        name: str = "integral_model_in_field") -> ca.Function:
@@ -868,8 +529,7 @@ class EquilibriumView:
 
     def __init__(self, model: IntegralModel) -> None:
         self.model = model
-        names = [b.name for b in model.state.blocks if b.name != "x_A"]
-        self.state = model.state.select(names)
+        self.state = model.layouts.structural
         self.mass = model.mass
         self.control_names = model.control_names
         self.control_limits = model.control_limits
@@ -882,13 +542,8 @@ class EquilibriumView:
         c = ca.MX.sym("c", len(self.control_names))
         T = ca.MX.sym("thrust", len(m.engines))
         ex = m.equations(ca.vertcat(x, ca.DM.zeros(m.nA)), ca.vertcat(c, T), ca.DM(m.zero_disturbance()))
-        ex["xdot"] = ex["xdot"][: self.state.size]
+        ex["xdot"] = m.layouts.split_lag(ex["xdot"])[0]
         return x, c, T, ex
-
-
-def _inertia_components(J: np.ndarray) -> tuple[float, ...]:
-    """(Jxx, Jyy, Jzz, Jxz, Jxy, Jyz) of ``MassProperties`` from a body-axis tensor."""
-    return (float(J[0, 0]), float(J[1, 1]), float(J[2, 2]), float(-J[0, 2]), float(-J[0, 1]), float(-J[1, 2]))
 
 
 @dataclass

@@ -57,6 +57,7 @@ import numpy as np
 import scipy.linalg as sla
 
 from ..errors import SolverError
+from ..flight.trim import RIGID_STATE
 from ..outputs import atomic_path
 from .linearise import IntegralTrim
 from .partitioned import PartitionedModel
@@ -194,7 +195,7 @@ ROS34PW2 = WTableau.from_rosenbrock(
 def _check(X: np.ndarray, speed: float, case: str, t: float) -> None:
     if not np.all(np.isfinite(X)):
         raise SolverError(f"simulation of '{case}' diverged near t = {t:.2f} s (non-finite states)")
-    V = np.linalg.norm(np.atleast_2d(X)[:, :3], axis=1)
+    V = np.linalg.norm(np.atleast_2d(X)[:, RIGID_STATE["V_B"]], axis=1)  # (every state begins with the rigid one)
     if np.any(V < 0.3 * speed) or np.any(V > 3.0 * speed):
         raise SolverError(f"simulation of '{case}' diverged near t = {t:.2f} s (airspeed {V.min():.1f}...{V.max():.1f} m/s)")
 
@@ -326,6 +327,25 @@ def w_step(tab: WTableau, rhs, solve, x: tuple, f0: tuple, h: float) -> tuple:
     return tuple(xb + sum(tab.m[j] * U[j][b] for j in range(s)) for b, xb in enumerate(x))
 
 
+def _buffered(f: ca.Function):
+    """``f(x_s, t)`` evaluated in preallocated buffers (a call with numpy arguments costs ~0.1 ms
+    more; the field forcing is evaluated at every stage); returns copies of the outputs."""
+    io = [np.zeros(f.nnz_in(k)) for k in range(f.n_in())] + [np.zeros(f.nnz_out(k)) for k in range(f.n_out())]
+    buf, ev = f.buffer()
+    for k in range(f.n_in() + f.n_out()):
+        (buf.set_arg if k < f.n_in() else buf.set_res)(k if k < f.n_in() else k - f.n_in(), memoryview(io[k]))
+    n_in = f.n_in()
+
+    def call(xs, t):
+        io[0][:] = xs
+        io[1][:] = t
+        ev()
+        _ = buf  # the buffer lives as long as this closure
+        return tuple(v.copy() for v in io[n_in:])
+
+    return call
+
+
 def integrate_partitioned(pm: PartitionedModel, tableau: WTableau, x0: np.ndarray, u_ref: np.ndarray,
                           t_out: np.ndarray, h, inputs, gust_rate=None, progress=None,
                           check=None, field_forcing=None, controller=None) -> tuple[np.ndarray, np.ndarray]:
@@ -345,6 +365,8 @@ def integrate_partitioned(pm: PartitionedModel, tableau: WTableau, x0: np.ndarra
     """
     nS = pm.nS
     tab = tableau
+    if isinstance(field_forcing, ca.Function):
+        field_forcing = _buffered(field_forcing)
     if np.ndim(h) == 0:
         nsteps = int(np.ceil(t_out[-1] / h - 1e-9))
         hs = np.full(nsteps, float(h))
@@ -353,7 +375,8 @@ def integrate_partitioned(pm: PartitionedModel, tableau: WTableau, x0: np.ndarra
         hs = np.asarray(h, float)
         nsteps = hs.size
         starts = np.concatenate([[0.0], np.cumsum(hs)])
-    Ws = {hv: pm.w_solver(tab.gamma * hv, x0[:nS], u_ref) for hv in np.unique(hs)}
+    xs0, xA0 = pm.layouts.split_lag(np.asarray(x0, float))
+    Ws = {hv: pm.w_solver(tab.gamma * hv, xs0, u_ref) for hv in np.unique(hs)}
     c = tab.c
     times = starts[:, None] + c[None, :] * np.append(hs, hs[-1])[:, None]  # stage times of each step (and one more)
     U, Wg = inputs(times.ravel())
@@ -376,7 +399,7 @@ def integrate_partitioned(pm: PartitionedModel, tableau: WTableau, x0: np.ndarra
                 b = bf if b is None else b + bf
         return pm.rhs(xs_, xA_, Uu[n, j], z, b, hA_)
 
-    xs, xA = x0[:nS].astype(float).copy(), x0[nS:].astype(float).copy()
+    xs, xA = xs0.copy(), xA0.copy()
     hA = pm.H @ xA  # carried along: the solve returns H v_A with v_A
     XS = np.zeros((t_out.size, nS))
     XA = np.zeros((t_out.size, pm.nA))

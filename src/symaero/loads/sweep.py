@@ -113,8 +113,9 @@ class SweepModel:
     """The integral model of a :class:`SweepConfig`, built and trimmed once (module docstring)."""
 
     def __init__(self, config: SweepConfig, progress=None) -> None:
+        from ..integral.cache import build_or_load
         from ..integral.linearise import trim_integral
-        from ..integral.model import IntegralModel, IntegralOptions
+        from ..integral.model import IntegralOptions
         from ..integral.partitioned import PartitionedModel
         from ..model import load_model
 
@@ -123,7 +124,7 @@ class SweepModel:
         self.model_def = md = load_model(config.model)
         speed = md.flight.speed if config.speed is None else config.speed
         opts = IntegralOptions.from_model(md, incremental_model=config.incremental_model, **dict(config.options))
-        self.im = m = IntegralModel(md, speed, config.altitude, opts, progress=progress)
+        self.im = m = build_or_load(md, speed, config.altitude, opts, progress=progress)  # one build per worker
         self.point = trim_integral(m)
         self.pm = pm = PartitionedModel.of(m)
         self.speed = float(self.point.trim.speed)
@@ -133,7 +134,7 @@ class SweepModel:
         t = ca.MX.sym("t")
         p = ca.MX.sym("p", N_PARAMETERS)
         w = m.field_disturbance(symbolic_pair(p, self.altitude, config.ageing), ca.vertcat(xs, ca.DM.zeros(pm.nA)), t)
-        self.field = ca.Function("wake_field", [xs, t, p], [ca.mtimes(ca.DM(pm.Cg), w), w[pm.nw:], w],
+        self.field = ca.Function("wake_field", [xs, t, p], [ca.mtimes(ca.DM(pm.Cg), w), w[m.disturbance["w_gust_dot"]], w],
                                  ["x_s", "t", "p"], ["z_gust", "wdot", "w"])
         # buffers sized by the graph itself (z_gust: {Phi^T A0G w; Phi^T A1G wdot}, 2 nz rows)
         self._fio = [np.zeros(self.field.nnz_in(k)) for k in range(3)] + [np.zeros(self.field.nnz_out(k)) for k in range(3)]
@@ -150,12 +151,12 @@ class SweepModel:
         # trim outputs in still air (the increments' reference)
         x0 = np.asarray(self.point.trim.x, float)
         u0 = np.asarray(self.point.trim.u, float)
-        self.y_trim = np.asarray(pm.f_y(x0[:pm.nS], u0, np.zeros(pm.Phi.shape[0]))).ravel()
+        self.y_trim = np.asarray(pm.f_y(m.layouts.split_lag(x0)[0], u0, np.zeros(pm.Phi.shape[0]))).ravel()
         self.output_names = list(m.outputs.names)
         # outputs of many samples: the graph without the station block, then S_mon L_g as one
         # product (the station block is most of the output graph's cost)
         xs_, u_, L_ = ca.MX.sym("x_s", pm.nS), ca.MX.sym("u", m.inputs.size), ca.MX.sym("L", pm.Phi.shape[0])
-        ex = m._equations(ca.vertcat(xs_, ca.DM.zeros(pm.nA)), u_, ca.DM(m.zero_disturbance()), 0, lag_loads=L_)
+        ex = m.lag_equations(xs_, u_, L_)
         self._f_out = ca.Function("outputs", [xs_, u_, L_], [ex["y_other"], ex["L_g"]])
         mon = set(station_rows := [i for i, n in enumerate(self.output_names)
                                    if any(n.startswith(st.name + "_") for st in m.stations)])
