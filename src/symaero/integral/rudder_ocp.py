@@ -68,6 +68,7 @@ import numpy as np
 import scipy.linalg as sla
 
 from ..analysis import balanced as bal
+from .graphs import LAG_OUTPUTS
 from .linearise import IntegralTrim
 from .partitioned import PartitionedModel
 from .simulate import ROS34PW2
@@ -198,7 +199,7 @@ def _lag_graph(m, xs, u, L) -> dict:
     (its expressions instead of a call node: AD of the inline graph is several times faster, and the
     outputs not asked for are pruned)."""
     out = m.core_lag.call([xs, u, L, ca.DM(m.parameter_defaults)], True, False)
-    return dict(zip(("xdot", "y", "etadd"), out))
+    return dict(zip(LAG_OUTPUTS, out))
 
 
 def reduced_model(point: IntegralTrim, load: str, W: np.ndarray, V: np.ndarray, hsv: np.ndarray, lag_error: float,
