@@ -77,6 +77,9 @@ from .worst_case import KAPPA, signed
 #: lag outputs of the reduced lag system within this fraction of the full one's range (per output,
 #: the start input's motion): 1e-4, a tenth of the 1e-3 the re-simulated peak must meet
 LAG_TOL = 1e-4
+#: weights and errors of the lag outputs (inputs) are taken against at least this fraction of the largest
+#: one's range (RMS): outputs the start input hardly excites do not drive the reduction
+LAG_FLOOR = 1e-3
 #: candidate orders of the balanced truncation (the smallest that meets LAG_TOL is taken)
 LAG_ORDERS = (4, 6, 8, 12, 16, 20, 24, 32, 40, 48, 64, 80, 96, 128)
 #: IPOPT's constraint violation tolerance (scaled continuity defects, rate-node defects over the travel)
@@ -131,12 +134,15 @@ def _trapezoid(A: np.ndarray, B: np.ndarray, U: np.ndarray, h: float) -> np.ndar
     return X
 
 
-def reduce_lag(point: IntegralTrim, load: str, XS: np.ndarray, h: float, tol: float = LAG_TOL):
+def reduce_lag(point: IntegralTrim, load: str, XS: np.ndarray, h: float, tol: float = LAG_TOL,
+               load_range: float | None = None):
     """Balanced truncation of the lag system (module docstring): ``(W, V, hsv, error)``.
 
     ``XS`` (nt, nS): rigid/elastic states of a full-model simulation every ``h`` (its ``etadot`` and
     their rates weight the inputs and drive the order check). ``W, V`` (nA, r) with ``W^T V = I``;
-    ``error``: the largest lag-output error of the order taken over each output's range.
+    ``error``: the largest lag-output error of the order taken over each output's range (the load's lag
+    part against at least :data:`LAG_FLOOR` of ``load_range``, the range of the whole load in that
+    simulation: a lag part that small does not matter to the load).
     """
     pm = PartitionedModel.of(point.model)
     m = point.model
@@ -156,8 +162,14 @@ def reduce_lag(point: IntegralTrim, load: str, XS: np.ndarray, h: float, tol: fl
     Yf = Xf @ C.T
     rng = np.ptp(Yf, axis=0)
     w_in = np.sqrt(np.mean(UA**2, axis=0))
-    w_in = np.where(w_in > 0, w_in, 1.0)
-    w_out = np.where(rng > 0, rng, 1.0)
+    w_in = np.maximum(w_in, LAG_FLOOR * max(w_in.max(), 1e-300))
+    # an output the motion hardly excites (a symmetric mode's force under a rudder input) is weighted,
+    # and its error measured, against LAG_FLOOR of the largest generalised lag force's range
+    nz = pm.nz
+    w_out = rng.copy()
+    w_out[:nz] = np.maximum(rng[:nz], LAG_FLOOR * max(rng[:nz].max(), 1e-300))
+    w_out[nz:] = np.maximum(rng[nz:], LAG_FLOOR * (load_range or 0.0))
+    w_out[w_out <= 0] = 1.0
     Bw, Cw = B * w_in[None, :], C / w_out[:, None]
     split = bal.stable_unstable_split(A, Bw, Cw)
     if split.Au.shape[0]:
@@ -558,12 +570,14 @@ class OCPResult:
 def solve_rudder_ocp(point: IntegralTrim, load: str, sense: str, duration: float, travel: float, rate: float,
                      nodes: int, p0: np.ndarray, start_states: np.ndarray, step: float = 0.02,
                      trim_value: float | None = None, max_iter: int = 150, tol: float = 1e-7,
-                     progress=None, states_step: float | None = None, threads: int = 1) -> OCPResult:
+                     progress=None, states_step: float | None = None, threads: int = 1,
+                     start_load_range: float | None = None) -> OCPResult:
     """Direct multiple shooting of the reduced model with IPOPT (module docstring).
 
     ``p0`` (deg at the ``nodes`` nodes): the start input (rate-limited, inside the travel);
     ``start_states`` (nt, nS): the full model's rigid/elastic states under ``p0`` every ``states_step``
-    (default ``step``; they weight and check the lag reduction); ``step``: the largest integration step
+    (default ``step``; they weight and check the lag reduction; ``start_load_range``: the range of the load
+    in that simulation); ``step``: the largest integration step
     inside an interval; ``threads``: the intervals evaluated in parallel (CasADi's threaded map).
     """
     say = progress or (lambda msg: None)
@@ -571,7 +585,7 @@ def solve_rudder_ocp(point: IntegralTrim, load: str, sense: str, duration: float
     dt = duration / nodes
     M = max(1, int(np.ceil(dt / step - 1e-9)))
     h = dt / M
-    W, V, hsv, lag_err = reduce_lag(point, load, start_states, states_step or step)
+    W, V, hsv, lag_err = reduce_lag(point, load, start_states, states_step or step, load_range=start_load_range)
     rm = reduced_model(point, load, W, V, hsv, lag_err)
     n = rm.x0.size
     F = interval_function(rm, dt, M)
@@ -675,5 +689,5 @@ def solve_rudder_ocp(point: IntegralTrim, load: str, sense: str, duration: float
     return OCPResult(p, float(Yb[jb]), float((jb + 1) * h), info["start_nlp_value"], info)
 
 
-__all__ = ["ACTIVE_PASSES", "CONSTR_VIOL_TOL", "chain", "interval_tangent_function", "LAG_ORDERS", "LAG_TOL", "OCPResult", "ReducedRudderModel", "interval_function",
+__all__ = ["ACTIVE_PASSES", "CONSTR_VIOL_TOL", "LAG_FLOOR", "chain", "interval_tangent_function", "LAG_ORDERS", "LAG_TOL", "OCPResult", "ReducedRudderModel", "interval_function",
            "reduce_lag", "reduced_model", "solve_rudder_ocp"]

@@ -209,10 +209,11 @@ def search_rudder(point: IntegralTrim, load: str, sense: str, duration: float, t
         from .rudder_ocp import solve_rudder_ocp
 
         v0, t0v = prob.evaluate(p0, False, "start")[:2]
-        states = sens.run(p0, prob.duration(p0), step, tangent=False).states[0]
-        ocp = solve_rudder_ocp(point, load, sense, duration, travel, rate, nodes, p0, states,
+        r0 = sens.run(p0, prob.duration(p0), step, tangent=False)
+        ocp = solve_rudder_ocp(point, load, sense, duration, travel, rate, nodes, p0, r0.states[0],
                                step=nlp_step or step, trim_value=prob.trim_value, max_iter=nlp_max_iter,
-                               progress=progress, states_step=step, threads=threads)
+                               progress=progress, states_step=step, threads=threads,
+                               start_load_range=float(np.ptp(r0.y[:, 0])))
         nlp = dict(ocp.info)
         w = rate_limited(np.clip(ocp.p, -travel, travel), rate * dt)
         prob.evaluate(w, False, "nlp")
