@@ -74,10 +74,13 @@ def register(sub) -> argparse.ArgumentParser:
     g = p.add_argument_group("rudder (optimal control)")
     g.add_argument("--duration", type=float, default=6.5, metavar="S", help="input duration, s (default 6.5)")
     g.add_argument("--rudder-travel", type=float, default=None, metavar="DEG",
-                   help=f"rudder travel limit, deg (default {RUDDER_TRAVEL_DEG:g})")
+                   help=f"rudder travel limit, deg (default: the model's [[control]] rudder travel, else {RUDDER_TRAVEL_DEG:g})")
     g.add_argument("--rudder-rate", type=float, default=None, metavar="DEG/S",
-                   help=f"rudder rate limit, deg/s (default {RUDDER_RATE_DEG_S:g})")
+                   help=f"rudder rate limit, deg/s (default: the model's [[control]] rudder rate, else {RUDDER_RATE_DEG_S:g})")
     g.add_argument("--nodes", type=int, default=13, metavar="N", help="control intervals (default 13)")
+    g.add_argument("--nlp-step", type=float, default=None, metavar="S",
+                   help="largest integration step inside the NLP's intervals, s (default 0.02, the search's step; "
+                        "coarser is faster, the re-simulation checks it)")
     return p
 
 
@@ -100,6 +103,8 @@ def _check_args(args) -> None:
             raise ArgumentError("--duration must be positive")
         if args.nodes < 2 or args.nodes > 200:
             raise ArgumentError("--nodes must be between 2 and 200")
+        if args.nlp_step is not None and not 0 < args.nlp_step <= args.duration / args.nodes:
+            raise ArgumentError("--nlp-step must be positive and at most --duration / --nodes")
         for k in ("rudder_travel", "rudder_rate"):
             v = getattr(args, k)
             if v is not None and not v > 0:
@@ -235,11 +240,21 @@ def _gust(args, model, point, check, say, out):
 def _rudder(args, point, check, say, out):
     from ..integral.worst_case_searches import search_rudder
 
-    travel = args.rudder_travel if args.rudder_travel is not None else RUDDER_TRAVEL_DEG
-    rate = args.rudder_rate if args.rudder_rate is not None else RUDDER_RATE_DEG_S
+    ctrl = next((c for s in point.model.model.surfaces for c in s.controls if c.name == "rudder"), None)
+    # the model's limits: a symmetric travel inside [[control]] travel, its rate (0 there: unlimited)
+    travel = args.rudder_travel if args.rudder_travel is not None else (
+        min(-ctrl.travel[0], ctrl.travel[1]) if ctrl is not None and ctrl.travel is not None else RUDDER_TRAVEL_DEG)
+    rate = args.rudder_rate if args.rudder_rate is not None else (
+        ctrl.rate if ctrl is not None and ctrl.rate > 0 else RUDDER_RATE_DEG_S)
+    if not (travel > 0 and rate > 0):
+        raise ArgumentError(f"{point.model.model.name}: [[control]] rudder travel {ctrl.travel}: no symmetric travel "
+                            "around zero; give --rudder-travel")
     if "rudder" not in point.model.control_names:
         raise ArgumentError("--over rudder: the model has no control named 'rudder'")
-    res, sens = search_rudder(point, args.load, args.sense, args.duration, travel, rate, args.nodes, check, say)
+    from .common import requested_threads
+
+    res, sens = search_rudder(point, args.load, args.sense, args.duration, travel, rate, args.nodes, check, say,
+                              threads=requested_threads(getattr(args, "threads", None)), nlp_step=args.nlp_step)
     ex = res.extra
     out["worst"] = {"value": res.worst_value, "parameters": {"rudder_deg": res.worst_p.tolist(), "node_times_s": ex["node_times"][1:]},
                     "time": res.worst_time, "increment": res.worst_value - ex["trim_value"]}
@@ -252,8 +267,15 @@ def _rudder(args, point, check, say, out):
     out["limits"] = ex["limits"]
     out["best_standard_input"] = ex["best_standard"]
     out["standard_inputs"] = ex["standard_inputs"]
-    out["model"] = {"reduction": "none: the full integral model as built (options above), single shooting "
-                                 "with exact discrete sensitivities", "states": int(point.model.state.size)}
+    if "nlp" in ex:
+        out["nlp"] = ex["nlp"]
+        out["model"] = {"reduction": f"NLP: rigid body and elastic modes as in the model, {ex['nlp']['lag_states']} "
+                                     f"balanced lag states of {ex['nlp']['lag_states_full']}; value and re-simulation: the "
+                                     "full integral model", "states": int(point.model.state.size),
+                        "nlp_states": ex["nlp"]["states"]}
+    else:
+        out["model"] = {"reduction": "none: the full integral model as built (options above), single shooting "
+                                     "with exact discrete sensitivities", "states": int(point.model.state.size)}
     out["trim_value"] = ex["trim_value"]
     return res, sens, "rudder-history"
 
@@ -300,4 +322,37 @@ def _write_dir(folder: Path, res, sens, case_name: str, summary: dict, model_nam
     axs[2].set_xlabel("t [s]")
     fig.suptitle(f"worst case: {summary['over']}")
     savefig_atomic(fig, folder / "worst_case.png", dpi=110)
+    plt.close(fig)
+    if case_name == "rudder-history":
+        _rudder_plot(folder, res, sim, summary, plt)
+
+
+def _rudder_plot(folder: Path, res, sim, summary: dict, plt) -> None:
+    """``rudder_input.png``: the optimal rudder history against the start (the best standard input on the
+    nodes), the sideslip and the load."""
+    import numpy as np
+
+    tn = np.asarray(res.extra["node_times"])
+    j = sim.input_names.index("rudder")
+    d0 = np.rad2deg(sim.u[0, j])
+    fig, axs = plt.subplots(3, 1, figsize=(8, 8), sharex=True)
+    axs[0].plot(sim.t, np.rad2deg(sim.u[:, j]), label="optimum")
+    axs[0].plot(tn, d0 + np.concatenate([[0.0], res.start_p]), "--", label="start (best standard input)")
+    axs[0].plot(tn[1:], d0 + res.worst_p, "o", ms=3)
+    lim = summary.get("limits", {})
+    for sgn in (1, -1):
+        if "travel_deg" in lim:
+            axs[0].axhline(d0 + sgn * lim["travel_deg"], color="0.6", lw=0.8)
+    axs[0].set_ylabel("rudder [deg]")
+    axs[0].legend(fontsize=8)
+    axs[1].plot(sim.t, np.rad2deg(sim.output("beta")))
+    axs[1].set_ylabel("sideslip beta [deg]")
+    axs[2].plot(sim.t, sim.output(summary["load"]))
+    axs[2].set_ylabel(summary["load"])
+    axs[2].set_xlabel("t [s]")
+    nlp = summary.get("nlp")
+    fig.suptitle("optimal rudder input" + (f" (NLP {nlp['states']} states, {nlp['intervals']} intervals, IPOPT "
+                                           f"{nlp['iterations']} iterations)" if nlp else ""))
+    fig.tight_layout()
+    savefig_atomic(fig, folder / "rudder_input.png", dpi=110)
     plt.close(fig)
