@@ -161,7 +161,7 @@ class Sensitivity:
         ueff = u if self.K is None else u + ca.mtimes(ca.DM(self.K), xs - ca.DM(self.x0[:nS]))
         sr = ca.norm_2(xs[pm._vb]) / pm.V0
         zt = ze + zf
-        xsd, uA = pm.f_s(xs, zt[:nz] / sr + zt[nz:] / (sr * sr), ueff)
+        xsd, uA = self._small_part(xs, zt[:nz] / sr + zt[nz:] / (sr * sr), ueff)
         # the speed ratio (it scales the lag rows), then the field's {w, wdot} at the panels
         outs = ca.vertcat(xsd, uA, sr, w)
         self._n_out = (nS, uA.shape[0], 2 * nw if field is not None else 0)
@@ -175,20 +175,40 @@ class Sensitivity:
             dout = ca.jtimes(outs, vars_, seed)
             self.stage_tan = _Buffered(ca.Function("stage_tangent", args + [dxs, dze, du], [outs, dout]))
         self.stage = _Buffered(ca.Function("stage", args, [outs]))
-        # outputs: y_K(x_s, u, w, x_A) of the panel gusts w (input gust + field, the field's part
-        # recorded at the first stage of each step, which is the step end) and its jacobian rows
-        we = ca.MX.sym("w", 2 * nw)
-        xA = ca.MX.sym("x_A", pm.nA)
-        so = ca.norm_2(xs[pm._vb]) / pm.V0
-        L = ca.mtimes(ca.DM(pm.A0G), we[:nw])
-        if pm.nA:
-            L = L + ca.mtimes(ca.DM(pm.D), xA)
-        L = L / so + ca.mtimes(ca.DM(pm.A1G), we[nw:]) / (so * so)
-        y = pm.f_y(xs, u, L)[self.kidx]
+        # outputs y_K(x_s, u, L) of the nodal lag and gust loads L per unit q at the state's speed
+        # (formed in numpy, :meth:`.PartitionedModel.lag_gust_loads`: one BLAS product for all step
+        # ends); the tangent rows by one reverse sweep per output (cost independent of n_p), the
+        # chain through L (and the speed ratio in it) in numpy
+        L = ca.MX.sym("L", pm.A0G.shape[0])
+        y = self._output_graph(xs, u, L)
+        self.out = ca.Function("y_K", [xs, u, L], [y])
+        self.out_jac = ca.Function("y_K_jac", [xs, u, L], [y, ca.jacobian(y, ca.vertcat(xs, u, L))])
         self._w_tangents = self.gust_tangents or field is not None
-        ov = ca.vertcat(xs, u, *([we] if self._w_tangents else []), *([xA] if pm.nA else []))
-        self.out = ca.Function("y_K", [xs, u, we, xA], [y])
-        self.out_jac = ca.Function("y_K_jac", [xs, u, we, xA], [y, ca.jacobian(y, ov)])
+
+    def _core_lag(self, xs: ca.MX, u: ca.MX, L: ca.MX) -> list:
+        """The model's ``core_lag`` graph (:meth:`.IntegralModel.lag_equations`) *inlined*: the stage
+        and output graphs then keep only the nodes their outputs need (a call node would evaluate all
+        671 outputs with every ``xdot`` and its forward derivatives per direction: measured 0.25 ->
+        0.20 ms forward, 0.89 -> 0.56 ms with three tangent directions on Model 1)."""
+        m = self.point.model
+        f = m.core_lag
+        f = f if isinstance(f, ca.Function) else f.function  # the cache's lazily loaded Function
+        return f.call([xs, u, L, ca.DM(m.parameter_defaults)], True)
+
+    def _small_part(self, xs: ca.MX, z: ca.MX, u: ca.MX) -> tuple[ca.MX, ca.MX]:
+        """``(x_s', u_A)`` of :attr:`.PartitionedModel.f_s` (nodal loads ``L = Phi (Phi^T Phi)^-1 z``),
+        built from the inlined core graph."""
+        pm, m = self.pm, self.point.model
+        Qz = pm.Phi @ np.linalg.inv(pm.Phi.T @ pm.Phi)
+        xdot, _, etadd = self._core_lag(xs, u, ca.mtimes(ca.DM(Qz), z))
+        if not pm.nuA:
+            return xdot, ca.MX(0, 1)
+        sl = m.state.split(ca.vertcat(xs, ca.DM.zeros(pm.nA)))
+        return xdot, ca.vertcat(sl["eta_dot"], etadd)
+
+    def _output_graph(self, xs: ca.MX, u: ca.MX, L: ca.MX) -> ca.MX:
+        ys = self._core_lag(xs, u, L)[1]
+        return ca.vertcat(*[ys[k] for k in self.kidx])
 
     def simulation(self, r: SensitivityResult, case: str):
         """All outputs of a run as a :class:`~.simulate.Simulation` (as ``symaero simulate`` writes it)."""
@@ -309,23 +329,38 @@ class Sensitivity:
         Wo = Wg.reshape(nsteps + 1, s, -1)[:nt, 0].copy()
         if WF is not None:
             Wo += WF[:, :, 0]
-        args = (XS[:, :, 0].T, Uo.T, Wo.T, XA[:, :, 0].T)
         nK = len(self.kidx)
         states = (XS[:, :, 0], XA[:, :, 0], Uo, Wo)
+        L = pm.lag_gust_loads(XS[:, :, 0], XA[:, :, 0], Wo)
         if not n_p:
-            Y = np.asarray(self.out.map(nt)(*args)).T
+            Y = np.asarray(self.out.map(nt)(XS[:, :, 0].T, Uo.T, L.T)).T
             return SensitivityResult(tout, Y, None, self.names, time.perf_counter() - t0, states)
-        Yv, Jv = self.out_jac.map(nt)(*args)
+        Yv, Jv = self.out_jac.map(nt)(XS[:, :, 0].T, Uo.T, L.T)
         Y = np.asarray(Yv).T
-        J = np.asarray(Jv).reshape(nK, nt, -1).transpose(1, 0, 2)  # (nt, nK, nvars)
+        J = np.asarray(Jv).reshape(nK, nt, -1).transpose(1, 0, 2)  # (nt, nK, nS + nu + nL)
         nu = m.inputs.size
         i0, i1 = nS, nS + nu
-        i2 = i1 + (2 * nw if self._w_tangents else 0)
-        dY = np.einsum("tkv,tvp->tkp", J[:, :, :i0], XS[:, :, 1:], optimize=True)
+        dXS = XS[:, :, 1:]
         dUo = dU[:nt, 0]
         if self.K is not None:
-            dUo = dUo + np.einsum("us,tsp->tup", self.K, XS[:, :, 1:])
-        dY += np.einsum("tkv,tvp->tkp", J[:, :, i0:i1], dUo, optimize=True)
+            dUo = dUo + np.einsum("us,tsp->tup", self.K, dXS)
+        dY = np.einsum("tkv,tvp->tkp", J[:, :, :i0], dXS) + np.einsum("tkv,tvp->tkp", J[:, :, i0:i1], dUo)
+        # L = La / s + Lb / s^2, La = A0G w + D x_A, Lb = A1G wdot, s = |V_B| / V0:
+        # dL = (A0G dw + D dx_A) / s + A1G dwdot / s^2 - ds (La / s^2 + 2 Lb / s^3); the rows of
+        # dy/dL are contracted with the matrices first (nK small)
+        JL = J[:, :, i1:]
+        vb = XS[:, pm._vb, 0]
+        sv = np.linalg.norm(vb, axis=1) / pm.V0
+        ds = np.einsum("tv,tvp->tp", vb, dXS[:, pm._vb]) / (sv * pm.V0 * pm.V0)[:, None]
+        La = Wo[:, :nw] @ pm.A0G.T
+        if nA:
+            La = La + XA[:, :, 0] @ pm.D.T
+        Lb = Wo[:, nw:] @ pm.A1G.T
+        gs = (np.einsum("tkl,tl->tk", JL, La) / sv[:, None] ** 2 + 2 * np.einsum("tkl,tl->tk", JL, Lb) / sv[:, None] ** 3)
+        dY -= gs[:, :, None] * ds[:, None, :]
+        if nA:
+            gD = (JL.reshape(nt * nK, -1) @ pm.D).reshape(nt, nK, nA) / sv[:, None, None]
+            dY += np.einsum("tka,tap->tkp", gD, XA[:, :, 1:])
         if self._w_tangents:
             dW = np.zeros((nt, 2 * nw, n_p))
             if inp.dw is not None:
@@ -334,9 +369,10 @@ class Sensitivity:
                 dW += inp.dw.reshape(nsteps + 1, s, 2 * nw, n_p)[:nt, 0]
             if WF is not None:
                 dW += WF[:, :, 1:]
-            dY += np.einsum("tkv,tvp->tkp", J[:, :, i1:i2], dW, optimize=True)
-        if nA:
-            dY += np.einsum("tkv,tvp->tkp", J[:, :, i2:], XA[:, :, 1:], optimize=True)
+            JLf = JL.reshape(nt * nK, -1)
+            g0 = (JLf @ pm.A0G).reshape(nt, nK, nw) / sv[:, None, None]
+            g1 = (JLf @ pm.A1G).reshape(nt, nK, nw) / sv[:, None, None] ** 2
+            dY += np.einsum("tkw,twp->tkp", g0, dW[:, :nw]) + np.einsum("tkw,twp->tkp", g1, dW[:, nw:])
         return SensitivityResult(tout, Y, dY, self.names, time.perf_counter() - t0, states)
 
 
