@@ -70,6 +70,11 @@ class SensitivityResult:
     states: tuple | None = None
 
 
+#: CasADi options of the stage graphs: common-subexpression elimination (the inlined core graph repeats
+#: products; measured on Model 1: 1042 -> 614 instructions forward, 4891 -> 2745 with three directions)
+CSE = {"cse": True}
+
+
 class _Buffered:
     """Zero-copy evaluation of a CasADi Function on preallocated numpy arrays (column-major)."""
 
@@ -165,16 +170,10 @@ class Sensitivity:
         # the speed ratio (it scales the lag rows), then the field's {w, wdot} at the panels
         outs = ca.vertcat(xsd, uA, sr, w)
         self._n_out = (nS, uA.shape[0], 2 * nw if field is not None else 0)
-        vars_ = ca.vertcat(xs, ze, u, p)
-        dxs = ca.MX.sym("dx_s", nS, n_p)
-        dze = ca.MX.sym("dz_ext", 2 * nz, n_p)
-        du = ca.MX.sym("du", nu, n_p)
-        seed = ca.vertcat(dxs, dze, du, ca.DM.eye(n_p))
         args = [xs, ze, u, t, p]
-        if n_p:
-            dout = ca.jtimes(outs, vars_, seed)
-            self.stage_tan = _Buffered(ca.Function("stage_tangent", args + [dxs, dze, du], [outs, dout]))
-        self.stage = _Buffered(ca.Function("stage", args, [outs]))
+        self._graph = (args, outs)
+        self._tangent_fns: dict[tuple[bool, bool], _Buffered] = {}
+        self.stage = _Buffered(ca.Function("stage", args, [outs], CSE))
         # outputs y_K(x_s, u, L) of the nodal lag and gust loads L per unit q at the state's speed
         # (formed in numpy, :meth:`.PartitionedModel.lag_gust_loads`: one BLAS product for all step
         # ends); the tangent rows by one reverse sweep per output (cost independent of n_p), the
@@ -184,6 +183,29 @@ class Sensitivity:
         self.out = ca.Function("y_K", [xs, u, L], [y])
         self.out_jac = ca.Function("y_K_jac", [xs, u, L], [y, ca.jacobian(y, ca.vertcat(xs, u, L))])
         self._w_tangents = self.gust_tangents or field is not None
+
+    def _stage_tangent(self, seed_z: bool, seed_u: bool) -> _Buffered:
+        """The stage graph with its forward derivatives in the ``n_p`` tangent directions (built on first
+        use). Seeds only where tangents can be nonzero: ``z_ext`` (lag states or gust tangents) and ``u``
+        (input tangents); the ``p`` seeds are the identity. Arguments ``(x_s, z_ext, u, t, p, dx_s[, dz_ext]
+        [, du])``."""
+        key = (seed_z, seed_u)
+        if key not in self._tangent_fns:
+            (xs, ze, u, t, p), outs = self._graph
+            n_p = self.n_p
+            dxs = ca.MX.sym("dx_s", xs.shape[0], n_p)
+            dze = ca.MX.sym("dz_ext", ze.shape[0], n_p)
+            du = ca.MX.sym("du", u.shape[0], n_p)
+            v, sd, extra = [xs], [dxs], []
+            if seed_z:
+                v.append(ze), sd.append(dze), extra.append(dze)
+            if seed_u:
+                v.append(u), sd.append(du), extra.append(du)
+            v.append(p), sd.append(ca.DM.eye(n_p))
+            dout = ca.jtimes(outs, ca.vertcat(*v), ca.vertcat(*sd))
+            self._tangent_fns[key] = _Buffered(ca.Function("stage_tangent", [xs, ze, u, t, p, dxs] + extra,
+                                                           [outs, dout], CSE))
+        return self._tangent_fns[key]
 
     def _core_lag(self, xs: ca.MX, u: ca.MX, L: ca.MX) -> list:
         """The model's ``core_lag`` graph (:meth:`.IntegralModel.lag_equations`) *inlined*: the stage
@@ -252,6 +274,10 @@ class Sensitivity:
                 if nA:
                     dbg = np.einsum("aw,twk->tak", pm.E1G, inp.dw[:, nw:], optimize=True).reshape(nsteps + 1, s, nA, n_p)
         ncol = 1 + n_p
+        if n_p:
+            seed_z = bool(nA) or dzg is not None
+            seed_u = inp.du is not None
+            stage_tan = self._stage_tangent(seed_z, seed_u)
         nS_, nuA, nwf = self._n_out
         nrun = nsteps if t_stop is None else min(nsteps, max(1, int(np.ceil(t_stop / h - 1e-9))))
         WF = np.zeros((nrun + 1, 2 * nw, ncol)) if nwf else None  # field at the step ends
@@ -267,7 +293,8 @@ class Sensitivity:
                 z[:, 1:] += dzg[n, j]
             tt = times[n, j]
             if n_p:
-                o, do = self.stage_tan(ys[:, 0], z[:, 0], U[n, j], tt, p, ys[:, 1:], z[:, 1:], dU[n, j])
+                extra = ([z[:, 1:]] if seed_z else []) + ([dU[n, j]] if seed_u else [])
+                o, do = stage_tan(ys[:, 0], z[:, 0], U[n, j], tt, p, ys[:, 1:], *extra)
                 F = np.hstack([o, do])
             else:
                 F = self.stage(ys[:, 0], z[:, 0], U[n, j], tt, p)[0].copy()
