@@ -63,7 +63,8 @@ def register(sub) -> argparse.ArgumentParser:
     g.add_argument("--distance", default="250", metavar="M", help="lateral distance d_V at t = 0, m (default 250; LO:HI to search)")
     g.add_argument("--age", default="120", metavar="S", help="wake age, s (default 120; LO:HI to search)")
     g.add_argument("--autopilot", choices=("off", "on"), default="off",
-                   help="attitude-hold autopilot (pitch/roll attitude, yaw damper) during the encounter")
+                   help="the LQR autopilot of symaero envelope (seed 5.4) as a state feedback in the search's graph "
+                        "(ideal actuators: no delay, rate or travel limit)")
     g = p.add_argument_group("gust (CS-25.341 1-cos)")
     g.add_argument("--gradient", default=None, metavar="LO:HI", help="gust gradient H range, m (default 9:107)")
     a = g.add_mutually_exclusive_group()
@@ -196,7 +197,7 @@ def _encounter(args, point, check, say, out):
     fixed = {k: v[0] for k, v in spec.items() if v[1] == v[0]}
     base = encounter_of(WakeEncounter(), list(fixed) + list(bounds),
                         np.array(list(fixed.values()) + [0.5 * (a + b) for a, b in bounds.values()]))
-    K = autopilot_gains(point) if args.autopilot == "on" else None
+    K, ap = autopilot_gains(point) if args.autopilot == "on" else (None, {"kind": "none"})
     res, sens = search_encounter(point, args.load, args.sense, bounds, base, args.starts or 1, K, check, say)
     allp = dict(res.extra["fixed"])
     allp.update(_params(res.names, res.worst_p))
@@ -206,7 +207,7 @@ def _encounter(args, point, check, say, out):
                     "increment": res.worst_value - res.extra["trim_value"]}
     out["start"] = {"value": res.start_value, "parameters": start}
     out["trim_value"] = res.extra["trim_value"]
-    out["autopilot"] = args.autopilot
+    out["autopilot"] = {"mode": args.autopilot, **ap}
     out["searched"] = list(bounds)
     return res, sens, "wake-vortex"
 

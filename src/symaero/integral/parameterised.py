@@ -139,38 +139,32 @@ def rudder_input(point: IntegralTrim, duration: float, nodes: int, control: str 
     return inputs
 
 
-#: attitude-hold autopilot: (controlled rate, attitude, control, natural frequency rad/s, damping ratio);
-#: no attitude term for the rudder (yaw damper)
-AUTOPILOT_LOOPS = (("q", "theta", "elevator", 1.0, 0.7), ("p", "phi", "aileron", 1.5, 0.7), ("r", None, "rudder", 0.0, 0.7))
-
-
-def autopilot_gains(point: IntegralTrim) -> np.ndarray:
-    """State feedback ``K`` (nu, nS) of a simple attitude-hold autopilot about the trim point: pitch and
-    roll attitude hold and a yaw damper, each loop placing the added rate dynamics
-    ``rate' = -omega^2 attitude - 2 zeta omega rate`` through the trim control derivative
-    ``d rate' / d delta`` of the model's exact jacobian (a control without effect is left out)."""
+def autopilot_gains(point: IntegralTrim) -> tuple[np.ndarray, dict]:
+    """State feedback ``K`` (nu, nS) of the seed's LQR autopilot (5.4; :func:`symaero.loads.autopilot.design_autopilot`,
+    the law of ``symaero envelope --autopilot``) about the trim point, for the sensitivity graph
+    (:class:`.sensitivity.Sensitivity` ``feedback``): ``u = u_trim + K (x_s - x_s,trim)`` with
+    ``K[controls, measured] = -K_LQR`` (longitudinal: elevator and the collective thrust of all engines;
+    lateral: aileron and rudder). The actuators' delay, rate and travel limits of the envelope's
+    nonlinear simulation (:mod:`symaero.loads.actuators`) are left out: ideal actuators (the law is
+    linear, so the search's graph and its tangents stay exact for that law). Returns ``K`` and a
+    description for the JSON (``kind``, ``actuators``, ``loops``, closed-loop poles of the design model)."""
+    from ..loads.autopilot import design_autopilot
     from .partitioned import PartitionedModel
 
-    m = point.model
-    pm = PartitionedModel.of(m)
-    xs = ca.MX.sym("x_s", pm.nS)
-    u = ca.MX.sym("u", m.inputs.size)
-    xsd, _ = pm.f_s(xs, ca.DM.zeros(pm.nz), u)
-    B = np.asarray(ca.Function("B", [xs, u], [ca.jacobian(xsd, u)])(point.trim.x[:pm.nS], point.trim.u))
-    names = m.state.names
-    K = np.zeros((m.inputs.size, pm.nS))
-    for rate, att, ctrl, om, zeta in AUTOPILOT_LOOPS:
-        if ctrl not in m.control_names:
-            continue
-        j = m.inputs.index(ctrl)
-        b = B[names.index(rate), j]
-        if abs(b) < 1e-9:
-            continue
-        damping = 2 * zeta * (om if om > 0 else 1.0)
-        K[j, names.index(rate)] = -damping / b
-        if att is not None:
-            K[j, names.index(att)] = -om**2 / b
-    return K
+    d = design_autopilot(point)
+    nS = PartitionedModel.of(point.model).nS
+    if np.any(d.measured >= nS):
+        raise ValueError("autopilot: a measured state is not a rigid/elastic state")
+    K = np.zeros((point.model.inputs.size, nS))
+    K[np.ix_(d.controls, d.measured)] = -d.K
+    names = point.model.inputs.names
+    info = {"kind": "lqr", "actuators": "ideal", "loops": list(d.loops),
+            "controls": [names[i] for i in d.controls],
+            "measured": [point.model.state.names[i] for i in d.measured],
+            "design": "symaero.loads.autopilot.design_autopilot (seed 5.4, Bryson weights, rigid jacobian)",
+            "closed_loop_poles": {k: [[float(c.real), float(c.imag)] for c in sorted(np.asarray(v, complex), key=lambda c: (c.real, c.imag))]
+                                  for k, v in d.closed_loop_poles.items()}}
+    return K, info
 
 
-__all__ = ["AUTOPILOT_LOOPS", "autopilot_gains", "ENCOUNTER_PARAMETERS", "encounter_field", "encounter_of", "encounter_value", "gust_input", "rudder_input"]
+__all__ = ["autopilot_gains", "ENCOUNTER_PARAMETERS", "encounter_field", "encounter_of", "encounter_value", "gust_input", "rudder_input"]

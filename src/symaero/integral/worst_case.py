@@ -83,6 +83,38 @@ def signed(y: np.ndarray, dy: np.ndarray | None, sense: str) -> tuple[np.ndarray
     raise ValueError(f"sense '{sense}' is not one of {', '.join(SENSES)}")
 
 
+class BudgetExhausted(Exception):
+    """The search has spent its simulation-equivalent budget (raised before a new run)."""
+
+
+#: the L9 orthogonal array (Taguchi; a 3^(4-2) fraction of the 3^4 grid): levels 0, 1, 2 of up to four
+#: factors, every pair of factors meeting all nine level combinations
+L9 = np.array([[0, 0, 0, 0], [0, 1, 1, 1], [0, 2, 2, 2], [1, 0, 1, 2], [1, 1, 2, 0], [1, 2, 0, 1],
+               [2, 0, 2, 1], [2, 1, 0, 2], [2, 2, 1, 0]])
+
+
+def screening_design(lo: np.ndarray, hi: np.ndarray, n_min: int = 0) -> np.ndarray:
+    """Start design of forward-only runs on the levels ``lo, mid, hi`` of every parameter: the full
+    3-level grid for ``d <= 2``, the L9 orthogonal array (:data:`L9`, 9 points: every pair of
+    parameters sees all its 9 level pairs, the three "all low / all mid / all high" diagonals
+    included) for ``d = 3, 4``; a Latin hypercube of ``max(2 d + 1, n_min)`` points beyond. The levels
+    include the bounds, where the encounter peaks often sit (the crossing angle's ends); points of a
+    Latin hypercube (seeded) are added up to ``n_min``."""
+    d = lo.size
+    levels = np.stack([lo, 0.5 * (lo + hi), hi])  # (3, d)
+    if d <= 2:
+        idx = np.array(np.meshgrid(*[np.arange(3)] * d, indexing="ij")).reshape(d, -1).T
+    elif d <= 4:
+        idx = L9[:, :d]
+    else:
+        return latin_hypercube(max(2 * d + 1, n_min), lo, hi)
+    pts = levels[idx, np.arange(d)[None, :]]
+    pts = np.unique(pts, axis=0)  # fixed ranges (lo == hi) collapse levels
+    if pts.shape[0] < n_min:
+        pts = np.vstack([pts, latin_hypercube(n_min - pts.shape[0], lo, hi)])
+    return pts
+
+
 def latin_hypercube(n: int, lo: np.ndarray, hi: np.ndarray, seed: int = 12) -> np.ndarray:
     """``n`` points of a Latin hypercube in the box ``[lo, hi]`` (cell centres, seeded permutations)."""
     rng = np.random.default_rng(seed)
@@ -95,7 +127,7 @@ class PeakProblem:
     """The peak of one load over a simulation as a function of ``p`` (with exact gradients)."""
 
     def __init__(self, sens: Sensitivity, t_end: float | Callable[[np.ndarray], float], h: float, sense: str,
-                 trim_value: float, progress: Callable[[str], None] | None = None) -> None:
+                 trim_value: float, progress: Callable[[str], None] | None = None, budget: float | None = None) -> None:
         if sense not in SENSES:
             raise ValueError(f"sense '{sense}' is not one of {', '.join(SENSES)}")
         self.sens, self.t_end, self.h, self.sense = sens, t_end, h, sense
@@ -106,6 +138,8 @@ class PeakProblem:
         self.tangent_times: list[float] = []   # wall seconds per step of the tangent runs
         self.tangent_runs: list[tuple[float, int]] = []  # (wall seconds, steps of the full-length run)
         self._cache: dict[bytes, tuple] = {}
+        #: simulation equivalents after which no new run starts (:class:`BudgetExhausted`); None: no limit
+        self.budget = budget
 
     @property
     def step_seconds(self) -> float:
@@ -140,6 +174,10 @@ class PeakProblem:
         key = np.asarray(p, float).tobytes() + bytes([tangent])
         if key in self._cache:
             return self._cache[key]
+        if self.budget is not None and self.forward_times:
+            ratio = self.tangent_ratio
+            if self.simulations() + (1.0 if not tangent else (ratio if np.isfinite(ratio) else 2.5)) > self.budget:
+                raise BudgetExhausted
         T = self.duration(p)
         nfull = int(round(T / self.h))
         fkey = np.asarray(p, float).tobytes() + bytes([False])
@@ -232,10 +270,13 @@ def local_search(prob: PeakProblem, p0: np.ndarray, lo: np.ndarray, hi: np.ndarr
     z0 = (np.asarray(p0, float) - lo) / span
     bounds = list(zip(np.zeros(lo.size), np.ones(lo.size)))
     opts = {"maxiter": maxiter, "ftol": FTOL[0]}
-    so.minimize(ks, z0, jac=ks_grad, method="SLSQP", bounds=bounds, constraints=cons, options=opts)
-    if polish:
-        so.minimize(active, (best[0] - lo) / span, jac=active_grad, method="SLSQP",
-                    bounds=bounds, constraints=cons, options={"maxiter": polish, "ftol": FTOL[1]})
+    try:
+        so.minimize(ks, z0, jac=ks_grad, method="SLSQP", bounds=bounds, constraints=cons, options=opts)
+        if polish:
+            so.minimize(active, (best[0] - lo) / span, jac=active_grad, method="SLSQP",
+                        bounds=bounds, constraints=cons, options={"maxiter": polish, "ftol": FTOL[1]})
+    except BudgetExhausted:
+        prob.say(f"budget of {prob.budget:g} simulation equivalents reached")
     return best[0], best[1]
 
 
@@ -252,6 +293,8 @@ def multistart(prob: PeakProblem, names: list[str], lo: np.ndarray, hi: np.ndarr
     start_p = design[order[0]]
     start_value = prob.evaluate(start_p, False, "design")[0]
     for i in order[:starts]:
+        if prob.budget is not None and prob.simulations() + 1.0 > prob.budget:
+            break
         local_search(prob, design[i], lo, hi, maxiter, polish, constraints)
     best = max(prob.log, key=lambda e: prob.peak_measure(e.value))
     return SearchResult(names, best.p, best.value, best.time, start_p, start_value, prob.log, prob.simulations(),
@@ -280,5 +323,5 @@ def gradient_check(prob: PeakProblem, p: np.ndarray, steps: np.ndarray, indices=
     return err
 
 
-__all__ = ["KAPPA", "SENSES", "Evaluation", "PeakProblem", "SearchResult", "gradient_check", "latin_hypercube",
+__all__ = ["KAPPA", "L9", "SENSES", "BudgetExhausted", "Evaluation", "PeakProblem", "screening_design", "SearchResult", "gradient_check", "latin_hypercube",
            "local_search", "multistart", "signed"]

@@ -27,7 +27,7 @@ from .matched_filter import gust_linear_model, matched_filter_bound, one_minus_c
 from .parameterised import (encounter_field, encounter_of, encounter_value, gust_input, rudder_input)
 from .sensitivity import Sensitivity
 from .simulate import WAKE_VORTEX_STEP
-from .worst_case import PeakProblem, SearchResult, gradient_check, latin_hypercube, multistart
+from .worst_case import PeakProblem, SearchResult, gradient_check, multistart, screening_design
 
 #: central-difference steps of the gradient check, per parameter kind (user units). The outputs are
 #: smooth in the encounter and rudder parameters; truncation O(step^2 y''') and round-off eps |y| / step
@@ -42,11 +42,23 @@ def _trim_value(point: IntegralTrim, load: str) -> float:
     return float(point.outputs()[load])
 
 
+#: simulation-equivalent budget of an encounter search (issue 12: within the cost of 30 simulations on
+#: Model 1) and of a gust tuning (15)
+ENCOUNTER_BUDGET = 30.0
+GUST_BUDGET = 15.0
+
+
 def search_encounter(point: IntegralTrim, load: str, sense: str, bounds: dict[str, tuple[float, float]],
                      base: WakeEncounter, starts: int = 1, autopilot: np.ndarray | None = None, check: bool = True,
-                     progress=None) -> tuple[SearchResult, Sensitivity]:
+                     progress=None, budget: float | None = ENCOUNTER_BUDGET, maxiter: int = 6, polish: int = 3
+                     ) -> tuple[SearchResult, Sensitivity]:
     """Worst encounter over the parameters in ``bounds`` (user units, :data:`~.parameterised.ENCOUNTER_PARAMETERS`),
-    the others as in ``base``."""
+    the others as in ``base``.
+
+    Forward-only screening of :func:`~.worst_case.screening_design` (the 3-level L9 orthogonal array for three
+    parameters: 9 runs, at least ``3 starts`` points), then two-phase SLSQP (:func:`~.worst_case.local_search`)
+    from the ``starts`` best, within ``budget`` simulation equivalents (None: no limit). The result is the
+    best true peak met, so it is never below the best screening point."""
     names = list(bounds)
     lo = np.array([bounds[n][0] for n in names], float)
     hi = np.array([bounds[n][1] for n in names], float)
@@ -54,10 +66,11 @@ def search_encounter(point: IntegralTrim, load: str, sense: str, bounds: dict[st
                        feedback=autopilot)
     length = float(np.ptp(point.model.surface_points()[:, 0]))
     dur = lambda p: encounter_of(base, names, p).suggested_duration(point.trim.speed, length)  # noqa: E731
-    prob = PeakProblem(sens, dur, WAKE_VORTEX_STEP, sense, _trim_value(point, load), progress)
-    design = latin_hypercube(max(3 * starts, 2 * len(names) + 1), lo, hi)
-    res = multistart(prob, names, lo, hi, starts, design)
-    res.extra.update(trim_value=prob.trim_value, duration=prob.duration(res.worst_p), step=prob.h)
+    prob = PeakProblem(sens, dur, WAKE_VORTEX_STEP, sense, _trim_value(point, load), progress, budget)
+    design = screening_design(lo, hi, 3 * starts)
+    res = multistart(prob, names, lo, hi, starts, design, maxiter, polish)
+    res.extra.update(trim_value=prob.trim_value, duration=prob.duration(res.worst_p), step=prob.h, budget=budget,
+                     design_points=int(design.shape[0]))
     if check:
         res.extra["gradient_check"] = gradient_check(prob, res.worst_p, np.array([CHECK_STEPS[n] for n in names]))
     res.extra["case"] = encounter_of(base, names, res.worst_p).case_key
@@ -75,20 +88,89 @@ def design_gust_amplitude(altitude: float, F_g: float):
     return amp
 
 
+#: forward runs of the gust gradient's scan (uniform in H, the bounds included)
+GUST_SCAN = 5
+
+
+def tune_1d(prob: PeakProblem, name: str, lo: float, hi: float, n_scan: int = GUST_SCAN, max_newton: int = 5,
+            xtol: float = 2e-3) -> SearchResult:
+    """Worst value of a one-parameter case: a uniform scan of ``n_scan`` forward runs brackets the best
+    sample between its neighbours, then a safeguarded Newton-secant iteration on the exact derivative
+    ``g = d peak / d p`` (the active sample's tangent, one tangent run per iterate, which gives the value
+    too): the first step uses the curvature of the parabola through the best scan point and its
+    neighbours, later ones the secant of ``g``; a step leaving the bracket (or a curvature that is not
+    negative) bisects it, the sign of ``g`` shrinks it. Stops when the step is below ``xtol`` of the range,
+    ``g`` points out of the box at a bound, ``max_newton`` iterates or the budget. Returns the best true
+    peak met."""
+    import time as _time
+
+    from .worst_case import BudgetExhausted
+
+    t0 = _time.perf_counter()
+    H = np.linspace(lo, hi, n_scan)
+    vals = np.array([prob.peak_measure(prob.evaluate(np.array([x]), False, "design")[0]) for x in H])
+    k = int(np.argmax(vals))
+    a, b = H[max(k - 1, 0)], H[min(k + 1, n_scan - 1)]
+    tol = xtol * (hi - lo)
+
+    def grad(x: float) -> tuple[float, float]:
+        p = np.array([x])
+        _, _, s, _, _ = prob.evaluate(p, False, "search")
+        _, _, s, ds, _ = prob.evaluate(p, True, "search", level=float(np.max(s)))
+        i = int(np.argmax(s))
+        return float(s[i]), float(ds[i, 0])
+
+    # first iterate: the vertex of the parabola through the best scan point and its neighbours
+    x, curv = H[k], -1.0
+    if 0 < k < n_scan - 1:
+        d = H[1] - H[0]
+        curv = (vals[k + 1] - 2 * vals[k] + vals[k - 1]) / d**2
+        if curv < 0:
+            x = float(np.clip(H[k] - (vals[k + 1] - vals[k - 1]) / (2 * d * curv), a, b))
+    try:
+        xp = gp = None
+        for _ in range(max_newton):
+            _, g = grad(x)
+            if (x <= lo and g <= 0) or (x >= hi and g >= 0):
+                break  # the optimum is the bound
+            if g > 0:
+                a = max(a, x)
+            else:
+                b = min(b, x)
+            if xp is not None and x != xp:
+                curv = (g - gp) / (x - xp)
+            xn = x - g / curv if curv < 0 else 0.5 * (a + b)
+            if not (a < xn < b):
+                xn = 0.5 * (a + b)
+            xp, gp = x, g
+            if abs(xn - x) < tol or b - a < tol:
+                break
+            x = xn
+    except BudgetExhausted:
+        prob.say(f"budget of {prob.budget:g} simulation equivalents reached")
+    best = max(prob.log, key=lambda e: prob.peak_measure(e.value))
+    start = H[k]
+    return SearchResult([name], best.p, best.value, best.time, np.array([start]),
+                        prob.evaluate(np.array([start]), False, "design")[0], prob.log, prob.simulations(),
+                        _time.perf_counter() - t0, extra={"tangent_cost_ratio": prob.tangent_ratio,
+                                                          "n_forward": len(prob.forward_times),
+                                                          "n_tangent": len(prob.tangent_times)})
+
+
 def search_gust(point: IntegralTrim, load: str, sense: str, gradient: tuple[float, float], amplitude: float | None,
                 F_g: float | None, starts: int = 2, check: bool = True, progress=None,
-                bandwidth: float | None = None) -> tuple[SearchResult, Sensitivity]:
+                bandwidth: float | None = None, budget: float | None = GUST_BUDGET) -> tuple[SearchResult, Sensitivity]:
     """Tuned 1-cos gust over ``H`` in ``gradient`` (m): fixed ``amplitude`` (m/s) or, with ``F_g``, the
-    CS-25 design gust; plus the matched-filter bound with the tuned gust's energy."""
+    CS-25 design gust (:func:`tune_1d`: scan of ``max(5, 2 starts + 1)`` gradients, then Newton-secant on
+    the exact ``d peak / dH``, within ``budget`` simulation equivalents); plus the matched-filter bound with
+    the tuned gust's energy."""
     V = point.trim.speed
     amp = amplitude if amplitude is not None else design_gust_amplitude(point.trim.altitude, F_g)
     sens = Sensitivity(point, 1, [load], inputs=gust_input(point, amp), gust_tangents=True)
     h = min(0.05, 2.0 * gradient[0] / V / 20.0)
     T = 2.0 * gradient[1] / V + 3.0
-    prob = PeakProblem(sens, T, h, sense, _trim_value(point, load), progress)
-    lo, hi = np.array([gradient[0]]), np.array([gradient[1]])
-    design = np.linspace(gradient[0], gradient[1], max(3 * starts, 3))[:, None]
-    res = multistart(prob, ["gradient_m"], lo, hi, starts, design)
+    prob = PeakProblem(sens, T, h, sense, _trim_value(point, load), progress, budget)
+    res = tune_1d(prob, "gradient_m", gradient[0], gradient[1], max(GUST_SCAN, 2 * starts + 1))
     Hw = float(res.worst_p[0])
     Uw = amp if not callable(amp) else amp(Hw)[0]
     res.extra.update(trim_value=prob.trim_value, amplitude=float(Uw), step=h, duration=T)
@@ -199,5 +281,5 @@ def search_rudder(point: IntegralTrim, load: str, sense: str, duration: float, t
     return res, sens
 
 
-__all__ = ["CHECK_STEPS", "design_gust_amplitude", "search_encounter", "search_gust", "search_rudder",
-           "standard_rudder_inputs"]
+__all__ = ["CHECK_STEPS", "ENCOUNTER_BUDGET", "GUST_BUDGET", "design_gust_amplitude", "search_encounter", "search_gust",
+           "search_rudder", "standard_rudder_inputs", "tune_1d"]
