@@ -1,12 +1,15 @@
 """Worst-case searches on the generic transport against the 63-case grid and the derivative-free search.
 
 ``python benchmarks/bench_worst_case.py [--model 1] [--loads a,b,...] [--no-grid] [--nelder-mead] [--gust]
-[--rudder] [--out FILE.json]`` (sets ``OPENBLAS_NUM_THREADS=1``). Encounter: the gradient search of
-``symaero worst-case --over encounter`` (one start) for each load; the grid of ``symaero envelope``'s
-encounter set (Psi_V 30...90 step 10, gamma_V -5/0/5, Dz_V -10/0/10, d_V 250 m; one forward run gives
-every load's history, so the grid costs 63 simulations for all loads) by a minimal loop; optionally
-the previous bounded Nelder-Mead from the best of a 27-point grid (``analyses/worst_case_encounter.py``).
-Gust: tuned CS-25 gust and the matched-filter bound. Rudder: the optimum against the best doublet/step.
+[--rudder] [--autopilot] [--tangent-ratio] [--out FILE.json]`` (sets ``OPENBLAS_NUM_THREADS=1``).
+Encounter: the gradient search of ``symaero worst-case --over encounter`` (one start, budget 30
+simulation equivalents) for each load; the grid of ``symaero envelope``'s encounter set (Psi_V 30...90
+step 10, gamma_V -5/0/5, Dz_V -10/0/10, d_V 250 m; one forward run gives every load's history, so the
+grid costs 63 simulations for all loads) by a minimal loop; optionally the previous bounded Nelder-Mead
+from the best of a 27-point grid (``analyses/worst_case_encounter.py``: scipy's default initial simplex,
+40 evaluations) for every load. Gust: tuned CS-25 gust, the matched-filter bound and a 13-point scan of H
+beside it. ``--tangent-ratio``: wall time of a run with tangents over a forward run at a mid-box encounter
+(three runs each, medians). Every timing carries ``os.getloadavg()`` (the machine is shared).
 """
 
 from __future__ import annotations
@@ -23,15 +26,17 @@ import numpy as np  # noqa: E402
 
 from symaero.integral.encounter import WakeEncounter  # noqa: E402
 from symaero.integral.linearise import trim_integral  # noqa: E402
-from symaero.integral.model import IntegralModel, IntegralOptions  # noqa: E402
+from symaero.integral.cache import build_or_load  # noqa: E402
+from symaero.integral.model import IntegralOptions  # noqa: E402
 from symaero.integral.parameterised import encounter_field, encounter_of  # noqa: E402
 from symaero.integral.sensitivity import Sensitivity  # noqa: E402
 from symaero.integral.simulate import WAKE_VORTEX_STEP  # noqa: E402
 from symaero.integral.worst_case import PeakProblem  # noqa: E402
 from symaero.integral.worst_case_searches import search_encounter, search_gust, search_rudder  # noqa: E402
 from symaero.model import load_model  # noqa: E402
+from symaero.outputs import write_text_atomic  # noqa: E402
 
-LOADS = "wing_y2p79_My,wing_y2p79_Fz,vtp_z1p85_My,htp_y1p16_My"
+LOADS = "wing_y2p79_My,wing_ym2p79_My,wing_y2p79_Fz,wing_ym2p79_Fz,vtp_z1p85_My,htp_y1p16_My,htp_ym1p16_My"
 NAMES = ["psi_v_deg", "gamma_v_deg", "dz_v_m"]
 BOUNDS = {"psi_v_deg": (30.0, 90.0), "gamma_v_deg": (-5.0, 5.0), "dz_v_m": (-10.0, 10.0)}
 
@@ -52,13 +57,15 @@ def main() -> None:
     ap.add_argument("--no-encounter", action="store_true")
     ap.add_argument("--sense", default="abs", choices=("max", "min", "abs"))
     ap.add_argument("--starts", type=int, default=1)
+    ap.add_argument("--autopilot", action="store_true", help="also search the first load with --autopilot on (LQR)")
+    ap.add_argument("--tangent-ratio", action="store_true")
     ap.add_argument("--out", default="benchmarks/bench_worst_case.json")
     args = ap.parse_args()
     loads = args.loads.split(",")
     model = load_model(args.file)
     t0 = time.perf_counter()
     speed = model.flight.speed
-    point = trim_integral(IntegralModel(model, speed, 0.0, IntegralOptions.from_model(model, incremental_model=args.model)))
+    point = trim_integral(build_or_load(model, speed, 0.0, IntegralOptions.from_model(model, incremental_model=args.model)))
     out: dict = {"model": args.model, "file": args.file, "build_trim_seconds": time.perf_counter() - t0,
                  "states": point.model.state.size, "encounter": {}}
     base = WakeEncounter(d_V=250.0)
@@ -84,22 +91,38 @@ def main() -> None:
         wall = time.perf_counter() - tg
         for ld in loads:
             out["encounter"].setdefault(ld, {})["grid"] = {"value": best[ld][2], "case": best[ld][1], "simulations": 63,
-                                                           "wall_seconds_all_loads": wall}
+                                                           "wall_seconds_all_loads": wall, "loadavg": os.getloadavg()}
         say(f"grid: {wall:.0f} s")
+        _save(out, args.out)
+    if args.tangent_ratio:
+        sens = Sensitivity(point, 3, [loads[0]], field=encounter_field(base, 0.0, NAMES))
+        p = np.array([60.0, 0.0, 0.0])
+        T = WAKE_VORTEX_STEP * np.ceil(encounter_of(base, NAMES, p).suggested_duration(speed, length) / WAKE_VORTEX_STEP - 1e-9)
+        fw, tw = [], []
+        for _ in range(3):
+            fw.append(sens.run(p, T, WAKE_VORTEX_STEP, tangent=False).wall)
+            tw.append(sens.run(p, T, WAKE_VORTEX_STEP, tangent=True).wall)
+        out["tangent_ratio"] = {"n_p": 3, "forward_seconds": float(np.median(fw)), "tangent_seconds": float(np.median(tw)),
+                                "ratio": float(np.median(tw) / np.median(fw)), "goal": 1 + 0.3 * 3, "loadavg": os.getloadavg()}
+        say(f"tangent ratio {out['tangent_ratio']['ratio']:.2f} (forward {np.median(fw):.2f} s)")
         _save(out, args.out)
     if not args.no_encounter:
         for load in loads:
             res, _ = search_encounter(point, load, args.sense, BOUNDS, base, args.starts, None, True, say)
-            out["encounter"].setdefault(load, {})["search"] = {"value": res.worst_value, "parameters": dict(zip(NAMES, res.worst_p.tolist())),
-                                                 "case": res.extra["case"], "simulations": res.simulations,
-                                                 "wall_seconds": res.wall_seconds, "gradient_check": res.extra["gradient_check"],
-                                                 "tangent_cost_ratio": res.extra["tangent_cost_ratio"]}
+            out["encounter"].setdefault(load, {})["search"] = _search_json(res)
             say(f"{load}: search {res.worst_value:.6g} ({res.extra['case']}), {res.simulations:.1f} sims, {res.wall_seconds:.0f} s")
             _save(out, args.out)
+    if args.autopilot:
+        from symaero.integral.parameterised import autopilot_gains
+
+        K, info = autopilot_gains(point)
+        res, _ = search_encounter(point, loads[0], args.sense, BOUNDS, base, args.starts, K, True, say)
+        out["encounter"].setdefault(loads[0], {})["search_autopilot"] = dict(_search_json(res), autopilot=info)
+        _save(out, args.out)
     if args.nelder_mead:
         import scipy.optimize as so
 
-        for load in loads[:1]:
+        for load in loads:
             prob = PeakProblem(Sensitivity(point, 3, [load], field=encounter_field(base, 0.0, NAMES)),
                                lambda p: encounter_of(base, NAMES, p).suggested_duration(speed, length),
                                WAKE_VORTEX_STEP, args.sense, float(point.outputs()[load]))
@@ -113,9 +136,11 @@ def main() -> None:
             r = so.minimize(f, z0, method="Nelder-Mead", bounds=list(zip(lo, hi)),
                             options={"maxfev": 40, "xatol": 0.2, "fatol": 1e-4 * abs(max(vals))})
             best_nm = max(prob.log, key=lambda e: prob.peak_measure(e.value))
-            out["encounter"][load]["nelder_mead"] = {"value": best_nm.value, "parameters": np.clip(r.x, lo, hi).tolist(),
-                                                     "simulations": len(prob.forward_times),
-                                                     "wall_seconds": time.perf_counter() - tn}
+            out["encounter"].setdefault(load, {})["nelder_mead"] = {
+                "value": best_nm.value, "parameters": dict(zip(NAMES, best_nm.p.tolist())),
+                "case": encounter_of(base, NAMES, best_nm.p).case_key, "start": z0.tolist(),
+                "simulations": len(prob.forward_times), "wall_seconds": time.perf_counter() - tn, "loadavg": os.getloadavg()}
+            say(f"{load}: Nelder-Mead {best_nm.value:.6g}, {len(prob.forward_times)} sims")
             _save(out, args.out)
     if args.gust:
         res, _ = search_gust(point, loads[0], args.sense, (9.0, 107.0), None, 1.0, 2, True, say)
@@ -123,8 +148,21 @@ def main() -> None:
                        "amplitude_mps": res.extra["amplitude"], "simulations": res.simulations,
                        "wall_seconds": res.wall_seconds, "bound_increment": res.extra["bound"],
                        "tuned_increment": res.extra["tuned_increment"], "tuning_ratio": res.extra["tuning_ratio"],
-                       "gradient_check": res.extra["gradient_check"]}
-        # dense scan over H for the check (forward runs)
+                       "gradient_check": res.extra["gradient_check"], "n_forward": res.extra["n_forward"],
+                       "n_tangent": res.extra["n_tangent"], "tangent_cost_ratio": res.extra["tangent_cost_ratio"],
+                       "loadavg": os.getloadavg()}
+        _save(out, args.out)
+        # a 13-point scan of H beside it (forward runs of the same problem)
+        from symaero.integral.parameterised import gust_input
+        from symaero.integral.worst_case_searches import design_gust_amplitude
+
+        amp = design_gust_amplitude(point.trim.altitude, 1.0)
+        sg = Sensitivity(point, 1, [loads[0]], inputs=gust_input(point, amp), gust_tangents=True)
+        pg = PeakProblem(sg, res.extra["duration"], res.extra["step"], args.sense, res.extra["trim_value"])
+        Hs = np.linspace(9.0, 107.0, 13)
+        vs = [pg.evaluate(np.array([H]), False, "scan")[0] for H in Hs]
+        kbest = int(np.argmax([pg.peak_measure(v) for v in vs]))
+        out["gust"]["scan"] = {"gradient_m": Hs.tolist(), "value": vs, "best_value": vs[kbest], "best_gradient_m": float(Hs[kbest])}
         _save(out, args.out)
     if args.rudder:
         load = "vtp_z1p85_My"
@@ -137,9 +175,18 @@ def main() -> None:
     print(json.dumps(out, indent=1))
 
 
+def _search_json(res) -> dict:
+    return {"value": res.worst_value, "parameters": dict(zip(NAMES, res.worst_p.tolist())),
+            "case": res.extra["case"], "simulations": res.simulations, "wall_seconds": res.wall_seconds,
+            "gradient_check": res.extra["gradient_check"], "tangent_cost_ratio": res.extra["tangent_cost_ratio"],
+            "n_forward": res.extra["n_forward"], "n_tangent": res.extra["n_tangent"],
+            "design_points": res.extra["design_points"], "budget": res.extra["budget"],
+            "start": {"value": res.start_value, "parameters": dict(zip(NAMES, res.start_p.tolist()))},
+            "loadavg": os.getloadavg()}
+
+
 def _save(out: dict, path: str) -> None:
-    with open(path, "w") as f:
-        json.dump(out, f, indent=1)
+    write_text_atomic(path, json.dumps(out, indent=1))
 
 
 if __name__ == "__main__":

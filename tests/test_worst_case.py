@@ -19,7 +19,7 @@ from symaero.integral.model import IntegralModel, IntegralOptions
 from symaero.integral.parameterised import encounter_field, gust_input, rudder_input
 from symaero.integral.sensitivity import Sensitivity, ks_aggregate
 from symaero.integral.worst_case import PeakProblem
-from symaero.integral.worst_case_searches import search_encounter, search_gust, search_rudder
+from symaero.integral.worst_case_searches import GUST_BUDGET, search_encounter, search_gust, search_rudder
 from symaero.model import load_model
 
 COARSE = str(MODELS / "generic_transport_coarse.toml")
@@ -76,6 +76,58 @@ def test_encounter_tangents_equal_central_differences(rigid):
     sim = simulate(rigid, "wake-vortex", 1.8, 0.01, encounter=encounter_of(base, ENC, p), step=0.01)
     y = sens.run(p, 1.8, 0.01, tangent=False).y[:, 0]
     assert np.abs(sim.output("wing_y2p79_My") - y).max() < 1e-9 * np.abs(y).max()
+
+
+def test_encounter_tangents_with_lag_states_and_the_lqr_autopilot(unsteady):
+    # field + UVLM lag states (E1G wdot of the field, the lag rows' speed scaling) + the envelope's LQR
+    # autopilot as state feedback inside the graph; steps and tolerance as in the rigid test above
+    from symaero.integral.parameterised import autopilot_gains
+
+    K, info = autopilot_gains(unsteady)
+    assert info["kind"] == "lqr" and info["actuators"] == "ideal"
+    names = ENC[:3]
+    sens = Sensitivity(unsteady, 3, ["wing_y2p79_My", "vtp_z1p85_My"], field=encounter_field(WakeEncounter(d_V=100.0), 0.0, names),
+                       feedback=K)
+    err = _fd_errors(sens, np.array([60.0, 2.0, 1.5]), 1.6, 0.01, [1e-3, 1e-3, 1e-3])
+    assert np.all(err < 1e-6), err
+
+
+def test_autopilot_feedback_is_the_envelope_lqr_law(rigid):
+    # u = u_trim + K (x_s - x_s,trim) of the sensitivity graph equals symaero envelope's command
+    # delta_trim - K_LQR (y - y_trim) at every controlled input, for any state (the law is linear)
+    from symaero.integral.parameterised import autopilot_gains
+    from symaero.loads.autopilot import design_autopilot
+
+    K, _ = autopilot_gains(rigid)
+    d = design_autopilot(rigid)
+    rng = np.random.default_rng(5)
+    x0 = np.asarray(rigid.trim.x, float)
+    nS = K.shape[1]
+    for _ in range(3):
+        xs = x0[:nS] + 0.1 * rng.normal(size=nS)
+        u = np.asarray(rigid.trim.u, float) + K @ (xs - x0[:nS])
+        full = x0.copy()
+        full[:nS] = xs
+        assert np.allclose(u[d.controls], d.command(full), rtol=1e-12, atol=1e-12)
+    # inputs the autopilot does not drive keep their trim values
+    free = np.setdiff1d(np.arange(K.shape[0]), d.controls)
+    assert not np.any(K[free])
+
+
+def test_screening_design_is_an_orthogonal_array_with_the_bounds():
+    from symaero.integral.worst_case import screening_design
+
+    lo, hi = np.array([30.0, -5.0, -10.0]), np.array([90.0, 5.0, 10.0])
+    X = screening_design(lo, hi)
+    assert X.shape == (9, 3)
+    lev = np.rint((X - lo) / (hi - lo) * 2).astype(int)
+    for i in range(3):
+        for j in range(i + 1, 3):  # every pair of parameters meets all nine level pairs once
+            assert len({(a, b) for a, b in lev[:, [i, j]]}) == 9
+    for c in (lo, 0.5 * (lo + hi), hi):  # the corners all-low, all-high and the centre
+        assert np.any(np.all(X == c, axis=1))
+    assert screening_design(lo[:2], hi[:2]).shape == (9, 2)
+    assert screening_design(lo, hi, 12).shape == (12, 3)
 
 
 def test_gust_and_lag_tangents_equal_central_differences(unsteady):
@@ -136,6 +188,7 @@ def test_tuned_gust_equals_a_dense_scan_and_the_bound_exceeds_every_gust(flexibl
     assert 20.0 < res.worst_p[0] < 80.0
     assert abs((trim - res.worst_value) - best) <= 5e-3 * best
     assert abs(res.worst_p[0] - fine[np.argmin(scan_f)]) <= 0.005 * (80.0 - 20.0) + 1.25
+    assert res.simulations <= GUST_BUDGET
     # matched-filter bound (tuned gust's energy) above every 1-cos gust of the scan
     assert res.extra["bound"] >= np.abs(np.concatenate([scan, scan_f]) - trim).max()
     assert 0.0 < res.extra["tuning_ratio"] <= 1.0

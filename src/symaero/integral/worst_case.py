@@ -87,17 +87,17 @@ class BudgetExhausted(Exception):
     """The search has spent its simulation-equivalent budget (raised before a new run)."""
 
 
-#: the L9 orthogonal array (Taguchi; a 3^(4-2) fraction of the 3^4 grid): levels 0, 1, 2 of up to four
-#: factors, every pair of factors meeting all nine level combinations
-L9 = np.array([[0, 0, 0, 0], [0, 1, 1, 1], [0, 2, 2, 2], [1, 0, 1, 2], [1, 1, 2, 0], [1, 2, 0, 1],
-               [2, 0, 2, 1], [2, 1, 0, 2], [2, 2, 1, 0]])
+#: the L9 orthogonal array (a 3^(4-2) fraction of the 3^4 grid) of levels 0, 1, 2 for up to four factors
+#: ``(a, b, 2 (a + b) mod 3, (a + 2 b) mod 3)``: every pair of columns meets all nine level pairs once,
+#: and the first three columns hold the diagonal (0,0,0), (1,1,1), (2,2,2) (all low, all mid, all high)
+L9 = np.array([[a, b, (2 * (a + b)) % 3, (a + 2 * b) % 3] for a in range(3) for b in range(3)])
 
 
 def screening_design(lo: np.ndarray, hi: np.ndarray, n_min: int = 0) -> np.ndarray:
     """Start design of forward-only runs on the levels ``lo, mid, hi`` of every parameter: the full
     3-level grid for ``d <= 2``, the L9 orthogonal array (:data:`L9`, 9 points: every pair of
-    parameters sees all its 9 level pairs, the three "all low / all mid / all high" diagonals
-    included) for ``d = 3, 4``; a Latin hypercube of ``max(2 d + 1, n_min)`` points beyond. The levels
+    parameters sees all its 9 level pairs; for ``d = 3`` the box's all-low and all-high corners and its
+    centre are among them) for ``d = 3, 4``; a Latin hypercube of ``max(2 d + 1, n_min)`` points beyond. The levels
     include the bounds, where the encounter peaks often sit (the crossing angle's ends); points of a
     Latin hypercube (seeded) are added up to ``n_min``."""
     d = lo.size
