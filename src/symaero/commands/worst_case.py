@@ -50,8 +50,9 @@ def register(sub) -> argparse.ArgumentParser:
                    help="maximum, minimum or largest magnitude of the total load (trim + increment)")
     p.add_argument("--over", choices=OVER, required=True, help="what the search varies")
     p.add_argument("--starts", type=int, default=None, metavar="N",
-                   help="local searches from the N best points of a Latin-hypercube design of 3N points "
-                        "(at least 2d + 1 for d encounter parameters; default 1 for encounter, 2 for gust)")
+                   help="local searches from the N best points of a forward-only start design (encounter: the "
+                        "3-level L9 orthogonal array for 3 parameters, at least 3N points; gust: a scan of "
+                        "max(5, 2N + 1) gradients; default 1 for encounter, 2 for gust)")
     p.add_argument("--out", metavar="DIR", help="folder for the search history, the worst case's time histories "
                                                 "(netCDF) and plots")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
@@ -164,7 +165,8 @@ def run(args: argparse.Namespace) -> int:
     out["gradient_check"] = {"max_rel_error": res.extra.get("gradient_check")}
     out["wall_seconds"] = wall
     out["cost"] = {"forward_runs": res.extra["n_forward"], "tangent_runs": res.extra["n_tangent"],
-                   "tangent_cost_ratio": res.extra["tangent_cost_ratio"], "parameters": len(res.names)}
+                   "tangent_cost_ratio": res.extra["tangent_cost_ratio"], "parameters": len(res.names),
+                   "budget": res.extra.get("budget")}
     if args.out:
         _write_dir(Path(args.out), res, sens, case_name, out, model.name)
     if args.json:

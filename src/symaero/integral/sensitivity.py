@@ -16,6 +16,17 @@ directions, the field included) and one W solve with ``1 + n_p`` right-hand side
 and Woodbury capacitance, BLAS-3). Outputs are written at the step ends (``t_n = n h``), and their
 tangents come from the output graph's jacobian rows at each step.
 
+Cost (measured on the generic transport's Model 1 encounter, ``n_p = 3``, 592 steps; ``benchmarks/
+bench_worst_case.py --tangent-ratio``): the stage graph is the model's core graph *inlined* (a call node
+evaluates all 671 outputs and their derivatives in every direction) with common-subexpression
+elimination, seeded only where tangents can be nonzero; the outputs are the selected rows of the inlined
+graph on nodal loads formed in numpy (one BLAS product over all step ends) and their tangents one reverse
+row per output chained through the loads in numpy. Forward run 2.9 -> 1.1 s, tangent run 6.2 -> 2.7 s.
+What is left is the forward-mode AD of the stage graph: 614 instructions forward, 2745 with three
+directions, about 0.6-0.9 forward evaluations per direction for the wake field (elementwise operations on
+the panel vectors, whose derivatives cost as much as the operations) and the rigid-body graph. A discrete
+adjoint would not pay here: one reverse sweep of the stage graph measured 1.7-2.5 forward evaluations.
+
 Parameters enter in two ways:
 
 * state-independent input histories ``u(t; p)`` and panel gusts ``w(t; p)`` = ``{w_n, w_n_dot}``

@@ -14,10 +14,17 @@ local search runs in two phases (SLSQP, bounds and linear constraints):
 2. the active time point: ``s(t_n*; p)`` at the sample of the current maximum and its gradient (a
    subgradient of the peak), from the KS optimum; this polishes the true peak.
 
-The value reported is always the true (discrete) peak of the optimum, never the aggregate.
-Multi-start: a Latin hypercube design (``3 starts`` points, seeded) is simulated forward only, and
-the ``starts`` best points start local searches. Costs are counted in simulation equivalents: every
-forward simulation is 1, every run with tangents its measured wall time over the mean forward time.
+The value reported is always the true (discrete) peak of the optimum, never the aggregate: the
+best true peak met by any run of the search (so never below its best start). The KS optimum
+differs from the peak's by ``O(1/rho)`` in the aggregate; the polish phase removes that on the
+active sample.
+
+Multi-start: a start design (:func:`screening_design`: the 3-level L9 orthogonal array for three
+parameters, a Latin hypercube beyond four) is simulated forward only, and the ``starts`` best
+points start local searches. Costs are counted in simulation equivalents: every forward simulation
+is 1, every run with tangents its measured wall time over the mean forward time (per step, times
+the steps of the full-length run: a tangent run stopped at the last sample that matters costs less).
+A ``budget`` of simulation equivalents stops the search before a run that would exceed it.
 """
 
 from __future__ import annotations

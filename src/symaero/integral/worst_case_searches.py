@@ -173,7 +173,7 @@ def search_gust(point: IntegralTrim, load: str, sense: str, gradient: tuple[floa
     res = tune_1d(prob, "gradient_m", gradient[0], gradient[1], max(GUST_SCAN, 2 * starts + 1))
     Hw = float(res.worst_p[0])
     Uw = amp if not callable(amp) else amp(Hw)[0]
-    res.extra.update(trim_value=prob.trim_value, amplitude=float(Uw), step=h, duration=T)
+    res.extra.update(trim_value=prob.trim_value, amplitude=float(Uw), step=h, duration=T, budget=budget)
     if check:
         res.extra["gradient_check"] = gradient_check(prob, res.worst_p, np.array([CHECK_STEPS["gradient_m"]]))
     # matched-filter bound with the tuned gust's energy
