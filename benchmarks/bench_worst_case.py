@@ -55,6 +55,7 @@ def main() -> None:
     ap.add_argument("--gust", action="store_true")
     ap.add_argument("--rudder", action="store_true")
     ap.add_argument("--no-encounter", action="store_true")
+    ap.add_argument("--no-search", action="store_true", help="encounter grid (and Nelder-Mead) only")
     ap.add_argument("--sense", default="abs", choices=("max", "min", "abs"))
     ap.add_argument("--starts", type=int, default=1)
     ap.add_argument("--autopilot", action="store_true", help="also search the first load with --autopilot on (LQR)")
@@ -106,7 +107,7 @@ def main() -> None:
                                 "ratio": float(np.median(tw) / np.median(fw)), "goal": 1 + 0.3 * 3, "loadavg": os.getloadavg()}
         say(f"tangent ratio {out['tangent_ratio']['ratio']:.2f} (forward {np.median(fw):.2f} s)")
         _save(out, args.out)
-    if not args.no_encounter:
+    if not args.no_encounter and not args.no_search:
         for load in loads:
             res, _ = search_encounter(point, load, args.sense, BOUNDS, base, args.starts, None, True, say)
             out["encounter"].setdefault(load, {})["search"] = _search_json(res)

@@ -114,20 +114,21 @@ def test_autopilot_feedback_is_the_envelope_lqr_law(rigid):
     assert not np.any(K[free])
 
 
-def test_screening_design_is_an_orthogonal_array_with_the_bounds():
-    from symaero.integral.worst_case import screening_design
+def test_screening_design_levels_and_the_orthogonal_array():
+    from symaero.integral.worst_case import L9, screening_design
 
     lo, hi = np.array([30.0, -5.0, -10.0]), np.array([90.0, 5.0, 10.0])
     X = screening_design(lo, hi)
-    assert X.shape == (9, 3)
-    lev = np.rint((X - lo) / (hi - lo) * 2).astype(int)
-    for i in range(3):
-        for j in range(i + 1, 3):  # every pair of parameters meets all nine level pairs once
-            assert len({(a, b) for a, b in lev[:, [i, j]]}) == 9
-    for c in (lo, 0.5 * (lo + hi), hi):  # the corners all-low, all-high and the centre
-        assert np.any(np.all(X == c, axis=1))
-    assert screening_design(lo[:2], hi[:2]).shape == (9, 2)
-    assert screening_design(lo, hi, 12).shape == (12, 3)
+    assert X.shape == (27, 3) and len({tuple(x) for x in X}) == 27  # the full 3-level grid
+    assert set(np.unique(X[:, 0])) == {30.0, 60.0, 90.0}
+    for i in range(4):  # L9: every pair of columns meets all nine level pairs once
+        for j in range(i + 1, 4):
+            assert len({(a, b) for a, b in L9[:, [i, j]]}) == 9
+    lo4, hi4 = np.append(lo, 100.0), np.append(hi, 300.0)
+    assert screening_design(lo4, hi4).shape == (9, 4)
+    assert screening_design(lo, hi, 30).shape == (30, 3)
+    # a fixed range collapses its levels
+    assert screening_design(np.array([30.0, 0.0]), np.array([90.0, 0.0])).shape == (3, 2)
 
 
 def test_gust_and_lag_tangents_equal_central_differences(unsteady):

@@ -19,9 +19,10 @@ best true peak met by any run of the search (so never below its best start). The
 differs from the peak's by ``O(1/rho)`` in the aggregate; the polish phase removes that on the
 active sample.
 
-Multi-start: a start design (:func:`screening_design`: the 3-level L9 orthogonal array for three
-parameters, a Latin hypercube beyond four) is simulated forward only, and the ``starts`` best
-points start local searches. Costs are counted in simulation equivalents: every forward simulation
+Multi-start: a start design (:func:`screening_design`: the 3-level grid up to three parameters,
+the L9 orthogonal array for four, a Latin hypercube beyond) is simulated forward only, optionally
+with a coarser step (:meth:`PeakProblem.screen`: ranking only, never reported), and the ``starts``
+best points start local searches. Costs are counted in simulation equivalents: every forward simulation
 is 1, every run with tangents its measured wall time over the mean forward time (per step, times
 the steps of the full-length run: a tangent run stopped at the last sample that matters costs less).
 A ``budget`` of simulation equivalents stops the search before a run that would exceed it.
@@ -102,17 +103,18 @@ L9 = np.array([[a, b, (2 * (a + b)) % 3, (a + 2 * b) % 3] for a in range(3) for 
 
 def screening_design(lo: np.ndarray, hi: np.ndarray, n_min: int = 0) -> np.ndarray:
     """Start design of forward-only runs on the levels ``lo, mid, hi`` of every parameter: the full
-    3-level grid for ``d <= 2``, the L9 orthogonal array (:data:`L9`, 9 points: every pair of
-    parameters sees all its 9 level pairs; for ``d = 3`` the box's all-low and all-high corners and its
-    centre are among them) for ``d = 3, 4``; a Latin hypercube of ``max(2 d + 1, n_min)`` points beyond. The levels
-    include the bounds, where the encounter peaks often sit (the crossing angle's ends); points of a
-    Latin hypercube (seeded) are added up to ``n_min``."""
+    3-level grid for ``d <= 3`` (27 points for the encounter's three parameters: the box's corners, edge
+    midpoints, face centres and centre, where the encounter peaks often sit, e.g. the crossing angle's
+    ends or the vortex at the aircraft's height), the L9 orthogonal array (:data:`L9`: every pair of
+    parameters sees all its 9 level pairs) for ``d = 4``, a Latin hypercube of ``max(2 d + 1, n_min)``
+    points beyond. Levels collapse for fixed ranges; seeded Latin-hypercube points are added up to
+    ``n_min``."""
     d = lo.size
     levels = np.stack([lo, 0.5 * (lo + hi), hi])  # (3, d)
-    if d <= 2:
+    if d <= 3:
         idx = np.array(np.meshgrid(*[np.arange(3)] * d, indexing="ij")).reshape(d, -1).T
-    elif d <= 4:
-        idx = L9[:, :d]
+    elif d == 4:
+        idx = L9
     else:
         return latin_hypercube(max(2 * d + 1, n_min), lo, hi)
     pts = levels[idx, np.arange(d)[None, :]]
@@ -145,6 +147,7 @@ class PeakProblem:
         self.tangent_times: list[float] = []   # wall seconds per step of the tangent runs
         self.tangent_runs: list[tuple[float, int]] = []  # (wall seconds, steps of the full-length run)
         self._cache: dict[bytes, tuple] = {}
+        self.screen_fractions: list[float] = []  # steps of each screening run over those of a full run
         #: simulation equivalents after which no new run starts (:class:`BudgetExhausted`); None: no limit
         self.budget = budget
 
@@ -164,7 +167,8 @@ class PeakProblem:
         """Forward simulations (1 each) plus each tangent run's wall time over that of a forward run of
         the full length at the same parameters (measured cost per step times the steps)."""
         unit = self.step_seconds
-        return len(self.forward_times) + sum(w / (unit * n) for w, n in self.tangent_runs)
+        return (len(self.forward_times) - len(self.screen_fractions) + sum(self.screen_fractions)
+                + sum(w / (unit * n) for w, n in self.tangent_runs))
 
     def duration(self, p: np.ndarray) -> float:
         """Simulated time at ``p``: a whole number of steps."""
@@ -220,6 +224,25 @@ class PeakProblem:
         if tangent:
             self._cache[np.asarray(p, float).tobytes() + bytes([False])] = out
         return out
+
+    def screen(self, p: np.ndarray, h: float) -> float:
+        """Peak measure at ``p`` of a forward run with the coarser step ``h`` (start screening only: its value
+        ranks starts and is never reported; it costs its steps over those of a run with the search's step,
+        the cost per step being the same). Logged with ``kind = "screen"``."""
+        if self.budget is not None and self.forward_times and self.simulations() + self.h / h > self.budget:
+            raise BudgetExhausted
+        T = self.duration(p)
+        n = max(1, int(np.ceil(T / h - 1e-9)))
+        r = self.sens.run(p, n * h, n * h / n, tangent=False)
+        self.forward_times.append(r.wall / n)
+        self.screen_fractions.append(n * self.h / T)
+        y = r.y[:, 0]
+        s, _ = signed(y, None, self.sense)
+        k = int(np.argmax(s))
+        value = float(y[k % r.t.size])
+        self.log.append(Evaluation(np.array(p, float), value, float(r.t[k % r.t.size]), "screen", self.screen_fractions[-1]))
+        self.say(f"screen  p = [{', '.join(f'{v:.4g}' for v in p)}]: peak {value:.6g} (step {h:g} s)")
+        return self.peak_measure(value)
 
     def peak_measure(self, value: float) -> float:
         """The maximised quantity of a true peak value (``value`` for max, ``-value`` for min, ``|value|``)."""
@@ -288,22 +311,36 @@ def local_search(prob: PeakProblem, p0: np.ndarray, lo: np.ndarray, hi: np.ndarr
 
 
 def multistart(prob: PeakProblem, names: list[str], lo: np.ndarray, hi: np.ndarray, starts: int,
-               design: np.ndarray | None = None, maxiter: int = 8, polish: int = 4, constraints: tuple = ()
-               ) -> SearchResult:
+               design: np.ndarray | None = None, maxiter: int = 8, polish: int = 4, constraints: tuple = (),
+               design_step: float | None = None) -> SearchResult:
     """Forward runs of a design (default: Latin hypercube of ``3 starts`` points), then local searches
-    from the ``starts`` best; the result holds the best true peak met anywhere."""
+    from the ``starts`` best; the result holds the best true peak met anywhere (at the search's step).
+
+    ``design_step``: the design's runs use this coarser step (:meth:`PeakProblem.screen`; ranking only)."""
     t0 = time.perf_counter()
     if design is None:
         design = latin_hypercube(max(3 * starts, 2), lo, hi)
-    vals = [prob.peak_measure(prob.evaluate(p, False, "design")[0]) for p in design]
+    if design_step is not None and design_step > prob.h:
+        vals = [prob.screen(p, design_step) for p in design]
+    else:
+        vals = [prob.peak_measure(prob.evaluate(p, False, "design")[0]) for p in design]
     order = np.argsort(vals)[::-1]
     start_p = design[order[0]]
     start_value = prob.evaluate(start_p, False, "design")[0]
-    for i in order[:starts]:
-        if prob.budget is not None and prob.simulations() + 1.0 > prob.budget:
-            break
-        local_search(prob, design[i], lo, hi, maxiter, polish, constraints)
-    best = max(prob.log, key=lambda e: prob.peak_measure(e.value))
+    total = prob.budget
+    chosen = order[:starts]
+    for k, i in enumerate(chosen):
+        if total is not None:
+            spent = prob.simulations()
+            if spent + 1.0 > total:
+                break
+            # the remaining budget shared equally by the remaining local searches
+            prob.budget = spent + (total - spent) / (len(chosen) - k)
+        try:
+            local_search(prob, design[i], lo, hi, maxiter, polish, constraints)
+        finally:
+            prob.budget = total
+    best = max((e for e in prob.log if e.kind != "screen"), key=lambda e: prob.peak_measure(e.value))
     return SearchResult(names, best.p, best.value, best.time, start_p, start_value, prob.log, prob.simulations(),
                         time.perf_counter() - t0, extra={"tangent_cost_ratio": prob.tangent_ratio,
                                                          "n_forward": len(prob.forward_times),

@@ -32,10 +32,12 @@ from .worst_case import PeakProblem, SearchResult, gradient_check, multistart, s
 #: central-difference steps of the gradient check, per parameter kind (user units). The outputs are
 #: smooth in the encounter and rudder parameters; truncation O(step^2 y''') and round-off eps |y| / step
 #: balance near 1e-3 for loads of order 1e6 with derivatives of order 1e4-1e6 per unit (measured errors
-#: 1e-8-1e-6). In H the history is piecewise smooth (the gust rate's corner at the trailing edge crosses
-#: the samples), so its step is small enough not to straddle a sample: 1e-4 m (errors ~1e-9)
+#: 1e-8-1e-6). In H the history is piecewise smooth: the gust rate's corner at a panel's trailing edge
+#: (s = 2H) crosses a stage time inside the difference's interval with probability ~ n_panels x stages
+#: x 2 step / (V h) (430 panels, 4 stages, h = 2 H_min/V/20: ~0.4 at 1e-4 m, where Model 1 measured
+#: 1.1e-4 once), so its step is 1e-6 m (probability ~4e-3; round-off eps |y| / (step |y'|) ~ 2e-8)
 CHECK_STEPS = {"psi_v_deg": 1e-3, "gamma_v_deg": 1e-3, "dz_v_m": 1e-3, "d_v_m": 1e-3, "age_s": 1e-2,
-               "gradient_m": 1e-4, "node_deg": 1e-3}
+               "gradient_m": 1e-6, "node_deg": 1e-3}
 
 
 def _trim_value(point: IntegralTrim, load: str) -> float:
@@ -46,6 +48,11 @@ def _trim_value(point: IntegralTrim, load: str) -> float:
 #: Model 1) and of a gust tuning (15)
 ENCOUNTER_BUDGET = 30.0
 GUST_BUDGET = 15.0
+#: step of the encounter's start screening: twice the search's 0.01 s. Measured on the generic transport's
+#: Model 1 over the 27-point 3-level grid for seven root loads: peaks within 2.7 % of the 0.01 s ones,
+#: the same best point for every load, rank correlation >= 0.997 (at 0.04 s: 13 %, one best point
+#: different)
+SCREEN_STEP = 2 * WAKE_VORTEX_STEP
 
 
 def search_encounter(point: IntegralTrim, load: str, sense: str, bounds: dict[str, tuple[float, float]],
@@ -55,10 +62,11 @@ def search_encounter(point: IntegralTrim, load: str, sense: str, bounds: dict[st
     """Worst encounter over the parameters in ``bounds`` (user units, :data:`~.parameterised.ENCOUNTER_PARAMETERS`),
     the others as in ``base``.
 
-    Forward-only screening of :func:`~.worst_case.screening_design` (the 3-level L9 orthogonal array for three
-    parameters: 9 runs, at least ``3 starts`` points), then two-phase SLSQP (:func:`~.worst_case.local_search`)
-    from the ``starts`` best, within ``budget`` simulation equivalents (None: no limit). The result is the
-    best true peak met, so it is never below the best screening point."""
+    Forward-only screening of :func:`~.worst_case.screening_design` (the 3-level grid for up to three
+    parameters, at least ``3 starts`` points) with the step :data:`SCREEN_STEP` (half a simulation each),
+    then two-phase SLSQP (:func:`~.worst_case.local_search`) from the ``starts`` best, within ``budget``
+    simulation equivalents (None: no limit; shared equally by the local searches). The result is the best
+    true peak (search step) met."""
     names = list(bounds)
     lo = np.array([bounds[n][0] for n in names], float)
     hi = np.array([bounds[n][1] for n in names], float)
@@ -68,7 +76,7 @@ def search_encounter(point: IntegralTrim, load: str, sense: str, bounds: dict[st
     dur = lambda p: encounter_of(base, names, p).suggested_duration(point.trim.speed, length)  # noqa: E731
     prob = PeakProblem(sens, dur, WAKE_VORTEX_STEP, sense, _trim_value(point, load), progress, budget)
     design = screening_design(lo, hi, 3 * starts)
-    res = multistart(prob, names, lo, hi, starts, design, maxiter, polish)
+    res = multistart(prob, names, lo, hi, starts, design, maxiter, polish, design_step=SCREEN_STEP)
     res.extra.update(trim_value=prob.trim_value, duration=prob.duration(res.worst_p), step=prob.h, budget=budget,
                      design_points=int(design.shape[0]))
     if check:
@@ -281,5 +289,5 @@ def search_rudder(point: IntegralTrim, load: str, sense: str, duration: float, t
     return res, sens
 
 
-__all__ = ["CHECK_STEPS", "ENCOUNTER_BUDGET", "GUST_BUDGET", "design_gust_amplitude", "search_encounter", "search_gust",
+__all__ = ["CHECK_STEPS", "ENCOUNTER_BUDGET", "GUST_BUDGET", "SCREEN_STEP", "design_gust_amplitude", "search_encounter", "search_gust",
            "search_rudder", "standard_rudder_inputs", "tune_1d"]
