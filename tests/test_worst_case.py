@@ -248,6 +248,9 @@ def test_cli_encounter_contract(tmp_path):
     assert d["worst"]["case"].startswith("A90E00H")
     assert d["gradient_check"]["max_rel_error"] < 1e-6
     assert d["worst"]["value"] >= d["start"]["value"]
+    # the envelope's LQR autopilot as state feedback, ideal actuators said in the JSON
+    assert d["autopilot"]["mode"] == "on" and d["autopilot"]["kind"] == "lqr" and d["autopilot"]["actuators"] == "ideal"
+    assert d["simulations"] <= d["cost"]["budget"]
     assert {p.name for p in out.iterdir()} >= {"search_history.json", "worst_case.nc", "search_history.png", "worst_case.png"}
 
 
