@@ -2,7 +2,7 @@
 
 ``python benchmarks/bench_worst_case.py [--model 1] [--loads a,b,...] [--no-grid] [--nelder-mead] [--gust]
 [--rudder] [--autopilot] [--tangent-ratio] [--out FILE.json]`` (sets ``OPENBLAS_NUM_THREADS=1``).
-Encounter: the gradient search of ``symaero worst-case --over encounter`` (one start, budget 30
+Encounter: the gradient search of ``symaero worst-case --over encounter`` (two starts, budget 30
 simulation equivalents) for each load; the grid of ``symaero envelope``'s encounter set (Psi_V 30...90
 step 10, gamma_V -5/0/5, Dz_V -10/0/10, d_V 250 m; one forward run gives every load's history, so the
 grid costs 63 simulations for all loads) by a minimal loop; optionally the previous bounded Nelder-Mead
@@ -57,7 +57,7 @@ def main() -> None:
     ap.add_argument("--no-encounter", action="store_true")
     ap.add_argument("--no-search", action="store_true", help="encounter grid (and Nelder-Mead) only")
     ap.add_argument("--sense", default="abs", choices=("max", "min", "abs"))
-    ap.add_argument("--starts", type=int, default=1)
+    ap.add_argument("--starts", type=int, default=2)
     ap.add_argument("--autopilot", action="store_true", help="also search the first load with --autopilot on (LQR)")
     ap.add_argument("--tangent-ratio", action="store_true")
     ap.add_argument("--out", default="benchmarks/bench_worst_case.json")

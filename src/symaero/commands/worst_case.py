@@ -52,7 +52,7 @@ def register(sub) -> argparse.ArgumentParser:
     p.add_argument("--starts", type=int, default=None, metavar="N",
                    help="local searches from the N best points of a forward-only start design (encounter: the "
                         "3-level L9 orthogonal array for 3 parameters, at least 3N points; gust: a scan of "
-                        "max(5, 2N + 1) gradients; default 1 for encounter, 2 for gust)")
+                        "max(5, 2N + 1) gradients; default 2)")
     p.add_argument("--out", metavar="DIR", help="folder for the search history, the worst case's time histories "
                                                 "(netCDF) and plots")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
@@ -192,7 +192,7 @@ def _encounter(args, point, check, say, out):
 
     from ..integral.encounter import WakeEncounter
     from ..integral.parameterised import autopilot_gains, encounter_of
-    from ..integral.worst_case_searches import search_encounter
+    from ..integral.worst_case_searches import ENCOUNTER_STARTS, search_encounter
 
     spec = _encounter_spec(args)
     bounds = {k: v for k, v in spec.items() if v[1] > v[0]}
@@ -200,7 +200,7 @@ def _encounter(args, point, check, say, out):
     base = encounter_of(WakeEncounter(), list(fixed) + list(bounds),
                         np.array(list(fixed.values()) + [0.5 * (a + b) for a, b in bounds.values()]))
     K, ap = autopilot_gains(point) if args.autopilot == "on" else (None, {"kind": "none"})
-    res, sens = search_encounter(point, args.load, args.sense, bounds, base, args.starts or 1, K, check, say)
+    res, sens = search_encounter(point, args.load, args.sense, bounds, base, args.starts or ENCOUNTER_STARTS, K, check, say)
     allp = dict(res.extra["fixed"])
     allp.update(_params(res.names, res.worst_p))
     start = dict(res.extra["fixed"])

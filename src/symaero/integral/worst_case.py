@@ -250,7 +250,8 @@ class PeakProblem:
 
 
 def local_search(prob: PeakProblem, p0: np.ndarray, lo: np.ndarray, hi: np.ndarray, maxiter: int = 8,
-                 polish: int = 4, constraints: tuple = ()) -> tuple[np.ndarray, float]:
+                 polish: int = 4, constraints: tuple = (), objective_scale: float = OBJECTIVE_SCALE
+                 ) -> tuple[np.ndarray, float]:
     """Two-phase SLSQP (module docstring) from ``p0`` in the box; parameters scaled to ``[0, 1]``.
 
     ``constraints``: linear inequality constraints ``A p <= b`` as ``(A, b)`` pairs (unscaled ``p``).
@@ -261,7 +262,7 @@ def local_search(prob: PeakProblem, p0: np.ndarray, lo: np.ndarray, hi: np.ndarr
     v0, _, _, _, y0 = prob.evaluate(p0, False, "search")
     scale = max(float(np.max(np.abs(y0 - prob.trim_value))), 1e-9 * max(abs(prob.trim_value), 1.0))
     rho = KAPPA / scale
-    scale = scale / OBJECTIVE_SCALE
+    scale = scale / objective_scale
     best = [np.array(p0, float), prob.peak_measure(v0)]
 
     def note(p, value):
@@ -312,7 +313,7 @@ def local_search(prob: PeakProblem, p0: np.ndarray, lo: np.ndarray, hi: np.ndarr
 
 def multistart(prob: PeakProblem, names: list[str], lo: np.ndarray, hi: np.ndarray, starts: int,
                design: np.ndarray | None = None, maxiter: int = 8, polish: int = 4, constraints: tuple = (),
-               design_step: float | None = None) -> SearchResult:
+               design_step: float | None = None, objective_scale: float = OBJECTIVE_SCALE) -> SearchResult:
     """Forward runs of a design (default: Latin hypercube of ``3 starts`` points), then local searches
     from the ``starts`` best; the result holds the best true peak met anywhere (at the search's step).
 
@@ -337,7 +338,7 @@ def multistart(prob: PeakProblem, names: list[str], lo: np.ndarray, hi: np.ndarr
             # the remaining budget shared equally by the remaining local searches
             prob.budget = spent + (total - spent) / (len(chosen) - k)
         try:
-            local_search(prob, design[i], lo, hi, maxiter, polish, constraints)
+            local_search(prob, design[i], lo, hi, maxiter, polish, constraints, objective_scale)
         finally:
             prob.budget = total
     best = max((e for e in prob.log if e.kind != "screen"), key=lambda e: prob.peak_measure(e.value))

@@ -53,12 +53,19 @@ GUST_BUDGET = 15.0
 #: the same best point for every load, rank correlation >= 0.997 (at 0.04 s: 13 %, one best point
 #: different)
 SCREEN_STEP = 2 * WAKE_VORTEX_STEP
+#: local searches of an encounter search (from the two best screening points, the budget shared): on Model 1
+#: one start stayed in the crossing angle's nearer local maximum for the wing-root shear (Psi_V 58 deg,
+#: 763 kN against the grid's 825 kN at 80 deg), the second start (Psi_V 90 deg) reached 859 kN
+ENCOUNTER_STARTS = 2
+#: objective scale of the encounter's local searches (:data:`~.worst_case.OBJECTIVE_SCALE`): SLSQP's first
+#: step a third of the box's size instead of about all of it (fewer line-search runs at the box's corners)
+ENCOUNTER_OBJECTIVE_SCALE = 0.3
 
 
 def search_encounter(point: IntegralTrim, load: str, sense: str, bounds: dict[str, tuple[float, float]],
-                     base: WakeEncounter, starts: int = 1, autopilot: np.ndarray | None = None, check: bool = True,
-                     progress=None, budget: float | None = ENCOUNTER_BUDGET, maxiter: int = 6, polish: int = 3
-                     ) -> tuple[SearchResult, Sensitivity]:
+                     base: WakeEncounter, starts: int = ENCOUNTER_STARTS, autopilot: np.ndarray | None = None, check: bool = True,
+                     progress=None, budget: float | None = ENCOUNTER_BUDGET, maxiter: int = 6, polish: int = 3,
+                     objective_scale: float = ENCOUNTER_OBJECTIVE_SCALE) -> tuple[SearchResult, Sensitivity]:
     """Worst encounter over the parameters in ``bounds`` (user units, :data:`~.parameterised.ENCOUNTER_PARAMETERS`),
     the others as in ``base``.
 
@@ -76,7 +83,8 @@ def search_encounter(point: IntegralTrim, load: str, sense: str, bounds: dict[st
     dur = lambda p: encounter_of(base, names, p).suggested_duration(point.trim.speed, length)  # noqa: E731
     prob = PeakProblem(sens, dur, WAKE_VORTEX_STEP, sense, _trim_value(point, load), progress, budget)
     design = screening_design(lo, hi, 3 * starts)
-    res = multistart(prob, names, lo, hi, starts, design, maxiter, polish, design_step=SCREEN_STEP)
+    res = multistart(prob, names, lo, hi, starts, design, maxiter, polish, design_step=SCREEN_STEP,
+                     objective_scale=objective_scale)
     res.extra.update(trim_value=prob.trim_value, duration=prob.duration(res.worst_p), step=prob.h, budget=budget,
                      design_points=int(design.shape[0]))
     if check:
@@ -289,5 +297,5 @@ def search_rudder(point: IntegralTrim, load: str, sense: str, duration: float, t
     return res, sens
 
 
-__all__ = ["CHECK_STEPS", "ENCOUNTER_BUDGET", "GUST_BUDGET", "SCREEN_STEP", "design_gust_amplitude", "search_encounter", "search_gust",
+__all__ = ["CHECK_STEPS", "ENCOUNTER_BUDGET", "ENCOUNTER_OBJECTIVE_SCALE", "ENCOUNTER_STARTS", "GUST_BUDGET", "SCREEN_STEP", "design_gust_amplitude", "search_encounter", "search_gust",
            "search_rudder", "standard_rudder_inputs", "tune_1d"]
