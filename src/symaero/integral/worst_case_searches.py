@@ -6,10 +6,12 @@ Each builds the parameterised case (:mod:`.parameterised`), the exact-gradient p
 
 * :func:`search_encounter`: Psi_V, gamma_V, Dz_V (optionally d_V and the wake age) in bounds; every
   simulation runs to the encounter's suggested duration (whole steps of 0.01 s, the default step of
-  ``simulate --input wake-vortex``);
+  ``simulate --input wake-vortex``); the 3-level start grid screened at twice the step, two local
+  searches, within :data:`ENCOUNTER_BUDGET` simulation equivalents;
 * :func:`search_gust`: the gradient H of the 1-cos gust (fixed amplitude or the CS-25.341 design gust
-  ``U_ds(H)``), one step for all H (``2 H_min / V / 20``, the default step of the shortest gust), and the
-  matched-filter bound (:mod:`.matched_filter`) with the tuned gust's energy;
+  ``U_ds(H)``), one step for all H (``2 H_min / V / 20``, the default step of the shortest gust), by
+  :func:`tune_1d` (scan, bracket, Newton-secant on the exact derivative) within :data:`GUST_BUDGET`, and
+  the matched-filter bound (:mod:`.matched_filter`) with the tuned gust's energy;
 * :func:`search_rudder`: the rudder history on ``nodes`` piecewise-linear intervals with the travel
   (bounds) and rate (linear constraints ``|p_k - p_(k-1)| <= rate dt``) limits, the exact discrete
   model (no reduction), single shooting with exact sensitivities; started from the best of the standard
