@@ -127,6 +127,9 @@ def test_screening_design_levels_and_the_orthogonal_array():
     lo4, hi4 = np.append(lo, 100.0), np.append(hi, 300.0)
     assert screening_design(lo4, hi4).shape == (9, 4)
     assert screening_design(lo, hi, 30).shape == (30, 3)
+    # five levels of the third parameter: 3 x 3 x 5
+    X5 = screening_design(lo, hi, 0, [3, 3, 5])
+    assert X5.shape == (45, 3) and set(np.unique(X5[:, 2])) == {-10.0, -5.0, 0.0, 5.0, 10.0}
     # a fixed range collapses its levels
     assert screening_design(np.array([30.0, 0.0]), np.array([90.0, 0.0])).shape == (3, 2)
 

@@ -101,23 +101,24 @@ class BudgetExhausted(Exception):
 L9 = np.array([[a, b, (2 * (a + b)) % 3, (a + 2 * b) % 3] for a in range(3) for b in range(3)])
 
 
-def screening_design(lo: np.ndarray, hi: np.ndarray, n_min: int = 0) -> np.ndarray:
-    """Start design of forward-only runs on the levels ``lo, mid, hi`` of every parameter: the full
-    3-level grid for ``d <= 3`` (27 points for the encounter's three parameters: the box's corners, edge
-    midpoints, face centres and centre, where the encounter peaks often sit, e.g. the crossing angle's
-    ends or the vortex at the aircraft's height), the L9 orthogonal array (:data:`L9`: every pair of
-    parameters sees all its 9 level pairs) for ``d = 4``, a Latin hypercube of ``max(2 d + 1, n_min)``
-    points beyond. Levels collapse for fixed ranges; seeded Latin-hypercube points are added up to
-    ``n_min``."""
+def screening_design(lo: np.ndarray, hi: np.ndarray, n_min: int = 0, levels=None) -> np.ndarray:
+    """Start design of forward-only runs on equally spaced levels of every parameter (bounds included;
+    ``levels`` per parameter, default 3: ``lo, mid, hi``): the full grid of the levels for ``d <= 3``
+    (for the encounter the box's corners, edges, faces and centre, where the peaks often sit, e.g. the
+    crossing angle's ends or the vortex at the aircraft's height), the 3-level L9 orthogonal array
+    (:data:`L9`: every pair of parameters sees all its 9 level pairs) for ``d = 4``, a Latin hypercube
+    of ``max(2 d + 1, n_min)`` points beyond. Levels collapse for fixed ranges; seeded Latin-hypercube
+    points are added up to ``n_min``."""
     d = lo.size
-    levels = np.stack([lo, 0.5 * (lo + hi), hi])  # (3, d)
+    nl = np.full(d, 3, int) if levels is None else np.asarray(levels, int)
     if d <= 3:
-        idx = np.array(np.meshgrid(*[np.arange(3)] * d, indexing="ij")).reshape(d, -1).T
+        axes = [np.linspace(lo[k], hi[k], nl[k]) for k in range(d)]
+        pts = np.array(np.meshgrid(*axes, indexing="ij")).reshape(d, -1).T
     elif d == 4:
-        idx = L9
+        lev = np.stack([lo, 0.5 * (lo + hi), hi])  # (3, d)
+        pts = lev[L9, np.arange(d)[None, :]]
     else:
         return latin_hypercube(max(2 * d + 1, n_min), lo, hi)
-    pts = levels[idx, np.arange(d)[None, :]]
     pts = np.unique(pts, axis=0)  # fixed ranges (lo == hi) collapse levels
     if pts.shape[0] < n_min:
         pts = np.vstack([pts, latin_hypercube(n_min - pts.shape[0], lo, hi)])

@@ -6,7 +6,7 @@ Each builds the parameterised case (:mod:`.parameterised`), the exact-gradient p
 
 * :func:`search_encounter`: Psi_V, gamma_V, Dz_V (optionally d_V and the wake age) in bounds; every
   simulation runs to the encounter's suggested duration (whole steps of 0.01 s, the default step of
-  ``simulate --input wake-vortex``); the 3-level start grid screened at twice the step, two local
+  ``simulate --input wake-vortex``); a 3 x 3 x 5 start grid screened at four times the step, two local
   searches, within :data:`ENCOUNTER_BUDGET` simulation equivalents;
 * :func:`search_gust`: the gradient H of the 1-cos gust (fixed amplitude or the CS-25.341 design gust
   ``U_ds(H)``), one step for all H (``2 H_min / V / 20``, the default step of the shortest gust), by
@@ -50,11 +50,16 @@ def _trim_value(point: IntegralTrim, load: str) -> float:
 #: Model 1) and of a gust tuning (15)
 ENCOUNTER_BUDGET = 30.0
 GUST_BUDGET = 15.0
-#: step of the encounter's start screening: twice the search's 0.01 s. Measured on the generic transport's
-#: Model 1 over the 27-point 3-level grid for seven root loads: peaks within 2.7 % of the 0.01 s ones,
-#: the same best point for every load, rank correlation >= 0.997 (at 0.04 s: 13 %, one best point
-#: different)
-SCREEN_STEP = 2 * WAKE_VORTEX_STEP
+#: step of the encounter's start screening: four times the search's 0.01 s (a quarter of a simulation per
+#: run; ranking only). Measured on the generic transport's Model 1 over the 27-point 3-level grid for seven
+#: root loads: peaks within 13 % of the 0.01 s ones, rank correlation >= 0.977 (at 0.02 s: 2.7 %, >= 0.997),
+#: one load's best point different, which the second start covers
+SCREEN_STEP = 4 * WAKE_VORTEX_STEP
+#: screening levels per encounter parameter (default 3): the vertical offset Dz_V at 5 (-10, -5, 0, 5, 10 m
+#: in the default box). A vortex core passing at the tailplane's height makes narrow ridges in Dz_V: on
+#: Model 1 the HTP-root bending reaches -1001 kN at Dz_V = 5.3 m (the Nelder-Mead baseline, whose start grid
+#: has Dz_V = -5/0/5), against -765 kN over the envelope's 63 cases (Dz_V = -10/0/10)
+SCREEN_LEVELS = {"dz_v_m": 5}
 #: local searches of an encounter search (from the two best screening points, the budget shared): on Model 1
 #: one start stayed in the crossing angle's nearer local maximum for the wing-root shear (Psi_V 58 deg,
 #: 763 kN against the grid's 825 kN at 80 deg), the second start (Psi_V 90 deg) reached 859 kN
@@ -71,8 +76,9 @@ def search_encounter(point: IntegralTrim, load: str, sense: str, bounds: dict[st
     """Worst encounter over the parameters in ``bounds`` (user units, :data:`~.parameterised.ENCOUNTER_PARAMETERS`),
     the others as in ``base``.
 
-    Forward-only screening of :func:`~.worst_case.screening_design` (the 3-level grid for up to three
-    parameters, at least ``3 starts`` points) with the step :data:`SCREEN_STEP` (half a simulation each),
+    Forward-only screening of :func:`~.worst_case.screening_design` (the grid of :data:`SCREEN_LEVELS` levels
+    for up to three parameters: 45 points for the default three, at least ``3 starts`` points) with the step
+    :data:`SCREEN_STEP` (a quarter of a simulation each),
     then two-phase SLSQP (:func:`~.worst_case.local_search`) from the ``starts`` best, within ``budget``
     simulation equivalents (None: no limit; shared equally by the local searches). The result is the best
     true peak (search step) met."""
@@ -84,7 +90,7 @@ def search_encounter(point: IntegralTrim, load: str, sense: str, bounds: dict[st
     length = float(np.ptp(point.model.surface_points()[:, 0]))
     dur = lambda p: encounter_of(base, names, p).suggested_duration(point.trim.speed, length)  # noqa: E731
     prob = PeakProblem(sens, dur, WAKE_VORTEX_STEP, sense, _trim_value(point, load), progress, budget)
-    design = screening_design(lo, hi, 3 * starts)
+    design = screening_design(lo, hi, 3 * starts, [SCREEN_LEVELS.get(n, 3) for n in names])
     res = multistart(prob, names, lo, hi, starts, design, maxiter, polish, design_step=SCREEN_STEP,
                      objective_scale=objective_scale)
     res.extra.update(trim_value=prob.trim_value, duration=prob.duration(res.worst_p), step=prob.h, budget=budget,
@@ -299,5 +305,6 @@ def search_rudder(point: IntegralTrim, load: str, sense: str, duration: float, t
     return res, sens
 
 
-__all__ = ["CHECK_STEPS", "ENCOUNTER_BUDGET", "ENCOUNTER_OBJECTIVE_SCALE", "ENCOUNTER_STARTS", "GUST_BUDGET", "SCREEN_STEP", "design_gust_amplitude", "search_encounter", "search_gust",
+__all__ = ["CHECK_STEPS", "ENCOUNTER_BUDGET", "ENCOUNTER_OBJECTIVE_SCALE", "ENCOUNTER_STARTS", "GUST_BUDGET", "SCREEN_LEVELS",
+           "SCREEN_STEP", "design_gust_amplitude", "search_encounter", "search_gust",
            "search_rudder", "standard_rudder_inputs", "tune_1d"]
