@@ -21,7 +21,9 @@ bench_worst_case.py --tangent-ratio``): the stage graph is the model's core grap
 evaluates all 671 outputs and their derivatives in every direction) with common-subexpression
 elimination, seeded only where tangents can be nonzero; the outputs are the selected rows of the inlined
 graph on nodal loads formed in numpy (one BLAS product over all step ends) and their tangents one reverse
-row per output chained through the loads in numpy. Forward run 2.9 -> 1.1 s, tangent run 6.2 -> 2.7 s.
+row per output chained through the loads in numpy. Forward run 1.87 -> 0.97 s, tangent run 6.53 ->
+2.86 s (ratio 3.49 -> 2.94; medians of five, load average ~2: ``tangent_ratio_before_after`` in
+``benchmarks/bench_worst_case_model1.json``).
 What is left is the forward-mode AD of the stage graph: 614 instructions forward, 2745 with three
 directions, about 0.6-0.9 forward evaluations per direction for the wake field (elementwise operations on
 the panel vectors, whose derivatives cost as much as the operations) and the rigid-body graph. A discrete
