@@ -19,7 +19,7 @@ from symaero.integral.model import IntegralModel, IntegralOptions
 from symaero.integral.parameterised import encounter_field, gust_input, rudder_input
 from symaero.integral.sensitivity import Sensitivity, ks_aggregate
 from symaero.integral.worst_case import PeakProblem
-from symaero.integral.worst_case_searches import search_encounter, search_gust, search_rudder
+from symaero.integral.worst_case_searches import GUST_BUDGET, search_encounter, search_gust, search_rudder
 from symaero.model import load_model
 
 COARSE = str(MODELS / "generic_transport_coarse.toml")
@@ -76,6 +76,62 @@ def test_encounter_tangents_equal_central_differences(rigid):
     sim = simulate(rigid, "wake-vortex", 1.8, 0.01, encounter=encounter_of(base, ENC, p), step=0.01)
     y = sens.run(p, 1.8, 0.01, tangent=False).y[:, 0]
     assert np.abs(sim.output("wing_y2p79_My") - y).max() < 1e-9 * np.abs(y).max()
+
+
+def test_encounter_tangents_with_lag_states_and_the_lqr_autopilot(unsteady):
+    # field + UVLM lag states (E1G wdot of the field, the lag rows' speed scaling) + the envelope's LQR
+    # autopilot as state feedback inside the graph; steps and tolerance as in the rigid test above
+    from symaero.integral.parameterised import autopilot_gains
+
+    K, info = autopilot_gains(unsteady)
+    assert info["kind"] == "lqr" and info["actuators"] == "ideal"
+    names = ENC[:3]
+    sens = Sensitivity(unsteady, 3, ["wing_y2p79_My", "vtp_z1p85_My"], field=encounter_field(WakeEncounter(d_V=100.0), 0.0, names),
+                       feedback=K)
+    err = _fd_errors(sens, np.array([60.0, 2.0, 1.5]), 1.6, 0.01, [1e-3, 1e-3, 1e-3])
+    assert np.all(err < 1e-6), err
+
+
+def test_autopilot_feedback_is_the_envelope_lqr_law(rigid):
+    # u = u_trim + K (x_s - x_s,trim) of the sensitivity graph equals symaero envelope's command
+    # delta_trim - K_LQR (y - y_trim) at every controlled input, for any state (the law is linear)
+    from symaero.integral.parameterised import autopilot_gains
+    from symaero.loads.autopilot import design_autopilot
+
+    K, _ = autopilot_gains(rigid)
+    d = design_autopilot(rigid)
+    rng = np.random.default_rng(5)
+    x0 = np.asarray(rigid.trim.x, float)
+    nS = K.shape[1]
+    for _ in range(3):
+        xs = x0[:nS] + 0.1 * rng.normal(size=nS)
+        u = np.asarray(rigid.trim.u, float) + K @ (xs - x0[:nS])
+        full = x0.copy()
+        full[:nS] = xs
+        assert np.allclose(u[d.controls], d.command(full), rtol=1e-12, atol=1e-12)
+    # inputs the autopilot does not drive keep their trim values
+    free = np.setdiff1d(np.arange(K.shape[0]), d.controls)
+    assert not np.any(K[free])
+
+
+def test_screening_design_levels_and_the_orthogonal_array():
+    from symaero.integral.worst_case import L9, screening_design
+
+    lo, hi = np.array([30.0, -5.0, -10.0]), np.array([90.0, 5.0, 10.0])
+    X = screening_design(lo, hi)
+    assert X.shape == (27, 3) and len({tuple(x) for x in X}) == 27  # the full 3-level grid
+    assert set(np.unique(X[:, 0])) == {30.0, 60.0, 90.0}
+    for i in range(4):  # L9: every pair of columns meets all nine level pairs once
+        for j in range(i + 1, 4):
+            assert len({(a, b) for a, b in L9[:, [i, j]]}) == 9
+    lo4, hi4 = np.append(lo, 100.0), np.append(hi, 300.0)
+    assert screening_design(lo4, hi4).shape == (9, 4)
+    assert screening_design(lo, hi, 30).shape == (30, 3)
+    # five levels of the third parameter: 3 x 3 x 5
+    X5 = screening_design(lo, hi, 0, [3, 3, 5])
+    assert X5.shape == (45, 3) and set(np.unique(X5[:, 2])) == {-10.0, -5.0, 0.0, 5.0, 10.0}
+    # a fixed range collapses its levels
+    assert screening_design(np.array([30.0, 0.0]), np.array([90.0, 0.0])).shape == (3, 2)
 
 
 def test_gust_and_lag_tangents_equal_central_differences(unsteady):
@@ -136,6 +192,7 @@ def test_tuned_gust_equals_a_dense_scan_and_the_bound_exceeds_every_gust(flexibl
     assert 20.0 < res.worst_p[0] < 80.0
     assert abs((trim - res.worst_value) - best) <= 5e-3 * best
     assert abs(res.worst_p[0] - fine[np.argmin(scan_f)]) <= 0.005 * (80.0 - 20.0) + 1.25
+    assert res.simulations <= GUST_BUDGET
     # matched-filter bound (tuned gust's energy) above every 1-cos gust of the scan
     assert res.extra["bound"] >= np.abs(np.concatenate([scan, scan_f]) - trim).max()
     assert 0.0 < res.extra["tuning_ratio"] <= 1.0
@@ -194,6 +251,9 @@ def test_cli_encounter_contract(tmp_path):
     assert d["worst"]["case"].startswith("A90E00H")
     assert d["gradient_check"]["max_rel_error"] < 1e-6
     assert d["worst"]["value"] >= d["start"]["value"]
+    # the envelope's LQR autopilot as state feedback, ideal actuators said in the JSON
+    assert d["autopilot"]["mode"] == "on" and d["autopilot"]["kind"] == "lqr" and d["autopilot"]["actuators"] == "ideal"
+    assert d["simulations"] <= d["cost"]["budget"]
     assert {p.name for p in out.iterdir()} >= {"search_history.json", "worst_case.nc", "search_history.png", "worst_case.png"}
 
 

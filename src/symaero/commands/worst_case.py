@@ -50,8 +50,9 @@ def register(sub) -> argparse.ArgumentParser:
                    help="maximum, minimum or largest magnitude of the total load (trim + increment)")
     p.add_argument("--over", choices=OVER, required=True, help="what the search varies")
     p.add_argument("--starts", type=int, default=None, metavar="N",
-                   help="local searches from the N best points of a Latin-hypercube design of 3N points "
-                        "(at least 2d + 1 for d encounter parameters; default 1 for encounter, 2 for gust)")
+                   help="local searches from the N best points of a forward-only start design (encounter: the "
+                        "3-level L9 orthogonal array for 3 parameters, at least 3N points; gust: a scan of "
+                        "max(5, 2N + 1) gradients; default 2)")
     p.add_argument("--out", metavar="DIR", help="folder for the search history, the worst case's time histories "
                                                 "(netCDF) and plots")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
@@ -63,7 +64,8 @@ def register(sub) -> argparse.ArgumentParser:
     g.add_argument("--distance", default="250", metavar="M", help="lateral distance d_V at t = 0, m (default 250; LO:HI to search)")
     g.add_argument("--age", default="120", metavar="S", help="wake age, s (default 120; LO:HI to search)")
     g.add_argument("--autopilot", choices=("off", "on"), default="off",
-                   help="attitude-hold autopilot (pitch/roll attitude, yaw damper) during the encounter")
+                   help="the LQR autopilot of symaero envelope (seed 5.4) as a state feedback in the search's graph "
+                        "(ideal actuators: no delay, rate or travel limit)")
     g = p.add_argument_group("gust (CS-25.341 1-cos)")
     g.add_argument("--gradient", default=None, metavar="LO:HI", help="gust gradient H range, m (default 9:107)")
     a = g.add_mutually_exclusive_group()
@@ -168,7 +170,8 @@ def run(args: argparse.Namespace) -> int:
     out["gradient_check"] = {"max_rel_error": res.extra.get("gradient_check")}
     out["wall_seconds"] = wall
     out["cost"] = {"forward_runs": res.extra["n_forward"], "tangent_runs": res.extra["n_tangent"],
-                   "tangent_cost_ratio": res.extra["tangent_cost_ratio"], "parameters": len(res.names)}
+                   "tangent_cost_ratio": res.extra["tangent_cost_ratio"], "parameters": len(res.names),
+                   "budget": res.extra.get("budget")}
     if args.out:
         _write_dir(Path(args.out), res, sens, case_name, out, model.name)
     if args.json:
@@ -194,15 +197,15 @@ def _encounter(args, point, check, say, out):
 
     from ..integral.encounter import WakeEncounter
     from ..integral.parameterised import autopilot_gains, encounter_of
-    from ..integral.worst_case_searches import search_encounter
+    from ..integral.worst_case_searches import ENCOUNTER_STARTS, search_encounter
 
     spec = _encounter_spec(args)
     bounds = {k: v for k, v in spec.items() if v[1] > v[0]}
     fixed = {k: v[0] for k, v in spec.items() if v[1] == v[0]}
     base = encounter_of(WakeEncounter(), list(fixed) + list(bounds),
                         np.array(list(fixed.values()) + [0.5 * (a + b) for a, b in bounds.values()]))
-    K = autopilot_gains(point) if args.autopilot == "on" else None
-    res, sens = search_encounter(point, args.load, args.sense, bounds, base, args.starts or 1, K, check, say)
+    K, ap = autopilot_gains(point) if args.autopilot == "on" else (None, {"kind": "none"})
+    res, sens = search_encounter(point, args.load, args.sense, bounds, base, args.starts or ENCOUNTER_STARTS, K, check, say)
     allp = dict(res.extra["fixed"])
     allp.update(_params(res.names, res.worst_p))
     start = dict(res.extra["fixed"])
@@ -211,7 +214,7 @@ def _encounter(args, point, check, say, out):
                     "increment": res.worst_value - res.extra["trim_value"]}
     out["start"] = {"value": res.start_value, "parameters": start}
     out["trim_value"] = res.extra["trim_value"]
-    out["autopilot"] = args.autopilot
+    out["autopilot"] = {"mode": args.autopilot, **ap}
     out["searched"] = list(bounds)
     return res, sens, "wake-vortex"
 

@@ -14,10 +14,18 @@ local search runs in two phases (SLSQP, bounds and linear constraints):
 2. the active time point: ``s(t_n*; p)`` at the sample of the current maximum and its gradient (a
    subgradient of the peak), from the KS optimum; this polishes the true peak.
 
-The value reported is always the true (discrete) peak of the optimum, never the aggregate.
-Multi-start: a Latin hypercube design (``3 starts`` points, seeded) is simulated forward only, and
-the ``starts`` best points start local searches. Costs are counted in simulation equivalents: every
-forward simulation is 1, every run with tangents its measured wall time over the mean forward time.
+The value reported is always the true (discrete) peak of the optimum, never the aggregate: the
+best true peak met by any run of the search (so never below its best start). The KS optimum
+differs from the peak's by ``O(1/rho)`` in the aggregate; the polish phase removes that on the
+active sample.
+
+Multi-start: a start design (:func:`screening_design`: the 3-level grid up to three parameters,
+the L9 orthogonal array for four, a Latin hypercube beyond) is simulated forward only, optionally
+with a coarser step (:meth:`PeakProblem.screen`: ranking only, never reported), and the ``starts``
+best points start local searches. Costs are counted in simulation equivalents: every forward simulation
+is 1, every run with tangents its measured wall time over the mean forward time (per step, times
+the steps of the full-length run: a tangent run stopped at the last sample that matters costs less).
+A ``budget`` of simulation equivalents stops the search before a run that would exceed it.
 """
 
 from __future__ import annotations
@@ -83,6 +91,40 @@ def signed(y: np.ndarray, dy: np.ndarray | None, sense: str) -> tuple[np.ndarray
     raise ValueError(f"sense '{sense}' is not one of {', '.join(SENSES)}")
 
 
+class BudgetExhausted(Exception):
+    """The search has spent its simulation-equivalent budget (raised before a new run)."""
+
+
+#: the L9 orthogonal array (a 3^(4-2) fraction of the 3^4 grid) of levels 0, 1, 2 for up to four factors
+#: ``(a, b, 2 (a + b) mod 3, (a + 2 b) mod 3)``: every pair of columns meets all nine level pairs once,
+#: and the first three columns hold the diagonal (0,0,0), (1,1,1), (2,2,2) (all low, all mid, all high)
+L9 = np.array([[a, b, (2 * (a + b)) % 3, (a + 2 * b) % 3] for a in range(3) for b in range(3)])
+
+
+def screening_design(lo: np.ndarray, hi: np.ndarray, n_min: int = 0, levels=None) -> np.ndarray:
+    """Start design of forward-only runs on equally spaced levels of every parameter (bounds included;
+    ``levels`` per parameter, default 3: ``lo, mid, hi``): the full grid of the levels for ``d <= 3``
+    (for the encounter the box's corners, edges, faces and centre, where the peaks often sit, e.g. the
+    crossing angle's ends or the vortex at the aircraft's height), the 3-level L9 orthogonal array
+    (:data:`L9`: every pair of parameters sees all its 9 level pairs) for ``d = 4``, a Latin hypercube
+    of ``max(2 d + 1, n_min)`` points beyond. Levels collapse for fixed ranges; seeded Latin-hypercube
+    points are added up to ``n_min``."""
+    d = lo.size
+    nl = np.full(d, 3, int) if levels is None else np.asarray(levels, int)
+    if d <= 3:
+        axes = [np.linspace(lo[k], hi[k], nl[k]) for k in range(d)]
+        pts = np.array(np.meshgrid(*axes, indexing="ij")).reshape(d, -1).T
+    elif d == 4:
+        lev = np.stack([lo, 0.5 * (lo + hi), hi])  # (3, d)
+        pts = lev[L9, np.arange(d)[None, :]]
+    else:
+        return latin_hypercube(max(2 * d + 1, n_min), lo, hi)
+    pts = np.unique(pts, axis=0)  # fixed ranges (lo == hi) collapse levels
+    if pts.shape[0] < n_min:
+        pts = np.vstack([pts, latin_hypercube(n_min - pts.shape[0], lo, hi)])
+    return pts
+
+
 def latin_hypercube(n: int, lo: np.ndarray, hi: np.ndarray, seed: int = 12) -> np.ndarray:
     """``n`` points of a Latin hypercube in the box ``[lo, hi]`` (cell centres, seeded permutations)."""
     rng = np.random.default_rng(seed)
@@ -95,7 +137,7 @@ class PeakProblem:
     """The peak of one load over a simulation as a function of ``p`` (with exact gradients)."""
 
     def __init__(self, sens: Sensitivity, t_end: float | Callable[[np.ndarray], float], h: float, sense: str,
-                 trim_value: float, progress: Callable[[str], None] | None = None) -> None:
+                 trim_value: float, progress: Callable[[str], None] | None = None, budget: float | None = None) -> None:
         if sense not in SENSES:
             raise ValueError(f"sense '{sense}' is not one of {', '.join(SENSES)}")
         self.sens, self.t_end, self.h, self.sense = sens, t_end, h, sense
@@ -106,6 +148,9 @@ class PeakProblem:
         self.tangent_times: list[float] = []   # wall seconds per step of the tangent runs
         self.tangent_runs: list[tuple[float, int]] = []  # (wall seconds, steps of the full-length run)
         self._cache: dict[bytes, tuple] = {}
+        self.screen_fractions: list[float] = []  # steps of each screening run over those of a full run
+        #: simulation equivalents after which no new run starts (:class:`BudgetExhausted`); None: no limit
+        self.budget = budget
 
     @property
     def step_seconds(self) -> float:
@@ -123,7 +168,8 @@ class PeakProblem:
         """Forward simulations (1 each) plus each tangent run's wall time over that of a forward run of
         the full length at the same parameters (measured cost per step times the steps)."""
         unit = self.step_seconds
-        return len(self.forward_times) + sum(w / (unit * n) for w, n in self.tangent_runs)
+        return (len(self.forward_times) - len(self.screen_fractions) + sum(self.screen_fractions)
+                + sum(w / (unit * n) for w, n in self.tangent_runs))
 
     def duration(self, p: np.ndarray) -> float:
         """Simulated time at ``p``: a whole number of steps."""
@@ -140,6 +186,10 @@ class PeakProblem:
         key = np.asarray(p, float).tobytes() + bytes([tangent])
         if key in self._cache:
             return self._cache[key]
+        if self.budget is not None and self.forward_times:
+            ratio = self.tangent_ratio
+            if self.simulations() + (1.0 if not tangent else (ratio if np.isfinite(ratio) else 2.5)) > self.budget:
+                raise BudgetExhausted
         T = self.duration(p)
         nfull = int(round(T / self.h))
         fkey = np.asarray(p, float).tobytes() + bytes([False])
@@ -176,13 +226,33 @@ class PeakProblem:
             self._cache[np.asarray(p, float).tobytes() + bytes([False])] = out
         return out
 
+    def screen(self, p: np.ndarray, h: float) -> float:
+        """Peak measure at ``p`` of a forward run with the coarser step ``h`` (start screening only: its value
+        ranks starts and is never reported; it costs its steps over those of a run with the search's step,
+        the cost per step being the same). Logged with ``kind = "screen"``."""
+        if self.budget is not None and self.forward_times and self.simulations() + self.h / h > self.budget:
+            raise BudgetExhausted
+        T = self.duration(p)
+        n = max(1, int(np.ceil(T / h - 1e-9)))
+        r = self.sens.run(p, n * h, n * h / n, tangent=False)
+        self.forward_times.append(r.wall / n)
+        self.screen_fractions.append(n * self.h / T)
+        y = r.y[:, 0]
+        s, _ = signed(y, None, self.sense)
+        k = int(np.argmax(s))
+        value = float(y[k % r.t.size])
+        self.log.append(Evaluation(np.array(p, float), value, float(r.t[k % r.t.size]), "screen", self.screen_fractions[-1]))
+        self.say(f"screen  p = [{', '.join(f'{v:.4g}' for v in p)}]: peak {value:.6g} (step {h:g} s)")
+        return self.peak_measure(value)
+
     def peak_measure(self, value: float) -> float:
         """The maximised quantity of a true peak value (``value`` for max, ``-value`` for min, ``|value|``)."""
         return {"max": value, "min": -value, "abs": abs(value)}[self.sense]
 
 
 def local_search(prob: PeakProblem, p0: np.ndarray, lo: np.ndarray, hi: np.ndarray, maxiter: int = 8,
-                 polish: int = 4, constraints: tuple = ()) -> tuple[np.ndarray, float]:
+                 polish: int = 4, constraints: tuple = (), objective_scale: float = OBJECTIVE_SCALE
+                 ) -> tuple[np.ndarray, float]:
     """Two-phase SLSQP (module docstring) from ``p0`` in the box; parameters scaled to ``[0, 1]``.
 
     ``constraints``: linear inequality constraints ``A p <= b`` as ``(A, b)`` pairs (unscaled ``p``).
@@ -193,7 +263,7 @@ def local_search(prob: PeakProblem, p0: np.ndarray, lo: np.ndarray, hi: np.ndarr
     v0, _, _, _, y0 = prob.evaluate(p0, False, "search")
     scale = max(float(np.max(np.abs(y0 - prob.trim_value))), 1e-9 * max(abs(prob.trim_value), 1.0))
     rho = KAPPA / scale
-    scale = scale / OBJECTIVE_SCALE
+    scale = scale / objective_scale
     best = [np.array(p0, float), prob.peak_measure(v0)]
 
     def note(p, value):
@@ -232,28 +302,47 @@ def local_search(prob: PeakProblem, p0: np.ndarray, lo: np.ndarray, hi: np.ndarr
     z0 = (np.asarray(p0, float) - lo) / span
     bounds = list(zip(np.zeros(lo.size), np.ones(lo.size)))
     opts = {"maxiter": maxiter, "ftol": FTOL[0]}
-    so.minimize(ks, z0, jac=ks_grad, method="SLSQP", bounds=bounds, constraints=cons, options=opts)
-    if polish:
-        so.minimize(active, (best[0] - lo) / span, jac=active_grad, method="SLSQP",
-                    bounds=bounds, constraints=cons, options={"maxiter": polish, "ftol": FTOL[1]})
+    try:
+        so.minimize(ks, z0, jac=ks_grad, method="SLSQP", bounds=bounds, constraints=cons, options=opts)
+        if polish:
+            so.minimize(active, (best[0] - lo) / span, jac=active_grad, method="SLSQP",
+                        bounds=bounds, constraints=cons, options={"maxiter": polish, "ftol": FTOL[1]})
+    except BudgetExhausted:
+        prob.say(f"budget of {prob.budget:g} simulation equivalents reached")
     return best[0], best[1]
 
 
 def multistart(prob: PeakProblem, names: list[str], lo: np.ndarray, hi: np.ndarray, starts: int,
-               design: np.ndarray | None = None, maxiter: int = 8, polish: int = 4, constraints: tuple = ()
-               ) -> SearchResult:
+               design: np.ndarray | None = None, maxiter: int = 8, polish: int = 4, constraints: tuple = (),
+               design_step: float | None = None, objective_scale: float = OBJECTIVE_SCALE) -> SearchResult:
     """Forward runs of a design (default: Latin hypercube of ``3 starts`` points), then local searches
-    from the ``starts`` best; the result holds the best true peak met anywhere."""
+    from the ``starts`` best; the result holds the best true peak met anywhere (at the search's step).
+
+    ``design_step``: the design's runs use this coarser step (:meth:`PeakProblem.screen`; ranking only)."""
     t0 = time.perf_counter()
     if design is None:
         design = latin_hypercube(max(3 * starts, 2), lo, hi)
-    vals = [prob.peak_measure(prob.evaluate(p, False, "design")[0]) for p in design]
+    if design_step is not None and design_step > prob.h:
+        vals = [prob.screen(p, design_step) for p in design]
+    else:
+        vals = [prob.peak_measure(prob.evaluate(p, False, "design")[0]) for p in design]
     order = np.argsort(vals)[::-1]
     start_p = design[order[0]]
     start_value = prob.evaluate(start_p, False, "design")[0]
-    for i in order[:starts]:
-        local_search(prob, design[i], lo, hi, maxiter, polish, constraints)
-    best = max(prob.log, key=lambda e: prob.peak_measure(e.value))
+    total = prob.budget
+    chosen = order[:starts]
+    for k, i in enumerate(chosen):
+        if total is not None:
+            spent = prob.simulations()
+            if spent + 1.0 > total:
+                break
+            # the remaining budget shared equally by the remaining local searches
+            prob.budget = spent + (total - spent) / (len(chosen) - k)
+        try:
+            local_search(prob, design[i], lo, hi, maxiter, polish, constraints, objective_scale)
+        finally:
+            prob.budget = total
+    best = max((e for e in prob.log if e.kind != "screen"), key=lambda e: prob.peak_measure(e.value))
     return SearchResult(names, best.p, best.value, best.time, start_p, start_value, prob.log, prob.simulations(),
                         time.perf_counter() - t0, extra={"tangent_cost_ratio": prob.tangent_ratio,
                                                          "n_forward": len(prob.forward_times),
@@ -280,5 +369,5 @@ def gradient_check(prob: PeakProblem, p: np.ndarray, steps: np.ndarray, indices=
     return err
 
 
-__all__ = ["KAPPA", "SENSES", "Evaluation", "PeakProblem", "SearchResult", "gradient_check", "latin_hypercube",
+__all__ = ["KAPPA", "L9", "SENSES", "BudgetExhausted", "Evaluation", "PeakProblem", "screening_design", "SearchResult", "gradient_check", "latin_hypercube",
            "local_search", "multistart", "signed"]

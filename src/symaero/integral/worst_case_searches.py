@@ -6,10 +6,12 @@ Each builds the parameterised case (:mod:`.parameterised`), the exact-gradient p
 
 * :func:`search_encounter`: Psi_V, gamma_V, Dz_V (optionally d_V and the wake age) in bounds; every
   simulation runs to the encounter's suggested duration (whole steps of 0.01 s, the default step of
-  ``simulate --input wake-vortex``);
+  ``simulate --input wake-vortex``); a 3 x 3 x 5 start grid screened at four times the step, two local
+  searches, within :data:`ENCOUNTER_BUDGET` simulation equivalents;
 * :func:`search_gust`: the gradient H of the 1-cos gust (fixed amplitude or the CS-25.341 design gust
-  ``U_ds(H)``), one step for all H (``2 H_min / V / 20``, the default step of the shortest gust), and the
-  matched-filter bound (:mod:`.matched_filter`) with the tuned gust's energy;
+  ``U_ds(H)``), one step for all H (``2 H_min / V / 20``, the default step of the shortest gust), by
+  :func:`tune_1d` (scan, bracket, Newton-secant on the exact derivative) within :data:`GUST_BUDGET`, and
+  the matched-filter bound (:mod:`.matched_filter`) with the tuned gust's energy;
 * :func:`search_rudder`: the rudder history on ``nodes`` piecewise-linear intervals with the travel and
   rate limits, by direct multiple shooting of a reduced model with IPOPT (:mod:`.rudder_ocp`), checked by
   re-simulating its optimum with the full model (and polished there by single shooting if they differ
@@ -31,26 +33,59 @@ from .matched_filter import gust_linear_model, matched_filter_bound, one_minus_c
 from .parameterised import (encounter_field, encounter_of, encounter_value, gust_input, rudder_input)
 from .sensitivity import Sensitivity
 from .simulate import WAKE_VORTEX_STEP
-from .worst_case import PeakProblem, SearchResult, gradient_check, latin_hypercube, local_search, multistart
+from .worst_case import PeakProblem, SearchResult, gradient_check, local_search, multistart, screening_design
 
 #: central-difference steps of the gradient check, per parameter kind (user units). The outputs are
 #: smooth in the encounter and rudder parameters; truncation O(step^2 y''') and round-off eps |y| / step
 #: balance near 1e-3 for loads of order 1e6 with derivatives of order 1e4-1e6 per unit (measured errors
-#: 1e-8-1e-6). In H the history is piecewise smooth (the gust rate's corner at the trailing edge crosses
-#: the samples), so its step is small enough not to straddle a sample: 1e-4 m (errors ~1e-9)
+#: 1e-8-1e-6). In H the history is piecewise smooth: the gust rate's corner at a panel's trailing edge
+#: (s = 2H) crosses a stage time inside the difference's interval with probability ~ n_panels x stages
+#: x 2 step / (V h) (430 panels, 4 stages, h = 2 H_min/V/20: ~0.4 at 1e-4 m, where Model 1 measured
+#: 1.1e-4 once), so its step is 1e-6 m (probability ~4e-3; round-off eps |y| / (step |y'|) ~ 2e-8)
 CHECK_STEPS = {"psi_v_deg": 1e-3, "gamma_v_deg": 1e-3, "dz_v_m": 1e-3, "d_v_m": 1e-3, "age_s": 1e-2,
-               "gradient_m": 1e-4, "node_deg": 1e-3}
+               "gradient_m": 1e-6, "node_deg": 1e-3}
 
 
 def _trim_value(point: IntegralTrim, load: str) -> float:
     return float(point.outputs()[load])
 
 
+#: simulation-equivalent budget of an encounter search (issue 12: within the cost of 30 simulations on
+#: Model 1) and of a gust tuning (15)
+ENCOUNTER_BUDGET = 30.0
+GUST_BUDGET = 15.0
+#: step of the encounter's start screening: four times the search's 0.01 s (a quarter of a simulation per
+#: run; ranking only). Measured on the generic transport's Model 1 over the 27-point 3-level grid for seven
+#: root loads: peaks within 13 % of the 0.01 s ones, rank correlation >= 0.977 (at 0.02 s: 2.7 %, >= 0.997),
+#: one load's best point different, which the second start covers
+SCREEN_STEP = 4 * WAKE_VORTEX_STEP
+#: screening levels per encounter parameter (default 3): the vertical offset Dz_V at 5 (-10, -5, 0, 5, 10 m
+#: in the default box). A vortex core passing at the tailplane's height makes narrow ridges in Dz_V: on
+#: Model 1 the HTP-root bending reaches -1001 kN at Dz_V = 5.3 m (the Nelder-Mead baseline, whose start grid
+#: has Dz_V = -5/0/5), against -765 kN over the envelope's 63 cases (Dz_V = -10/0/10)
+SCREEN_LEVELS = {"dz_v_m": 5}
+#: local searches of an encounter search (from the two best screening points, the budget shared): on Model 1
+#: one start stayed in the crossing angle's nearer local maximum for the wing-root shear (Psi_V 58 deg,
+#: 763 kN against the grid's 825 kN at 80 deg), the second start (Psi_V 90 deg) reached 859 kN
+ENCOUNTER_STARTS = 2
+#: objective scale of the encounter's local searches (:data:`~.worst_case.OBJECTIVE_SCALE`): SLSQP's first
+#: step a third of the box's size instead of about all of it (fewer line-search runs at the box's corners)
+ENCOUNTER_OBJECTIVE_SCALE = 0.3
+
+
 def search_encounter(point: IntegralTrim, load: str, sense: str, bounds: dict[str, tuple[float, float]],
-                     base: WakeEncounter, starts: int = 1, autopilot: np.ndarray | None = None, check: bool = True,
-                     progress=None) -> tuple[SearchResult, Sensitivity]:
+                     base: WakeEncounter, starts: int = ENCOUNTER_STARTS, autopilot: np.ndarray | None = None, check: bool = True,
+                     progress=None, budget: float | None = ENCOUNTER_BUDGET, maxiter: int = 6, polish: int = 3,
+                     objective_scale: float = ENCOUNTER_OBJECTIVE_SCALE) -> tuple[SearchResult, Sensitivity]:
     """Worst encounter over the parameters in ``bounds`` (user units, :data:`~.parameterised.ENCOUNTER_PARAMETERS`),
-    the others as in ``base``."""
+    the others as in ``base``.
+
+    Forward-only screening of :func:`~.worst_case.screening_design` (the grid of :data:`SCREEN_LEVELS` levels
+    for up to three parameters: 45 points for the default three, at least ``3 starts`` points) with the step
+    :data:`SCREEN_STEP` (a quarter of a simulation each),
+    then two-phase SLSQP (:func:`~.worst_case.local_search`) from the ``starts`` best, within ``budget``
+    simulation equivalents (None: no limit; shared equally by the local searches). The result is the best
+    true peak (search step) met."""
     names = list(bounds)
     lo = np.array([bounds[n][0] for n in names], float)
     hi = np.array([bounds[n][1] for n in names], float)
@@ -58,10 +93,12 @@ def search_encounter(point: IntegralTrim, load: str, sense: str, bounds: dict[st
                        feedback=autopilot)
     length = float(np.ptp(point.model.surface_points()[:, 0]))
     dur = lambda p: encounter_of(base, names, p).suggested_duration(point.trim.speed, length)  # noqa: E731
-    prob = PeakProblem(sens, dur, WAKE_VORTEX_STEP, sense, _trim_value(point, load), progress)
-    design = latin_hypercube(max(3 * starts, 2 * len(names) + 1), lo, hi)
-    res = multistart(prob, names, lo, hi, starts, design)
-    res.extra.update(trim_value=prob.trim_value, duration=prob.duration(res.worst_p), step=prob.h)
+    prob = PeakProblem(sens, dur, WAKE_VORTEX_STEP, sense, _trim_value(point, load), progress, budget)
+    design = screening_design(lo, hi, 3 * starts, [SCREEN_LEVELS.get(n, 3) for n in names])
+    res = multistart(prob, names, lo, hi, starts, design, maxiter, polish, design_step=SCREEN_STEP,
+                     objective_scale=objective_scale)
+    res.extra.update(trim_value=prob.trim_value, duration=prob.duration(res.worst_p), step=prob.h, budget=budget,
+                     design_points=int(design.shape[0]))
     if check:
         res.extra["gradient_check"] = gradient_check(prob, res.worst_p, np.array([CHECK_STEPS[n] for n in names]))
     res.extra["case"] = encounter_of(base, names, res.worst_p).case_key
@@ -79,23 +116,92 @@ def design_gust_amplitude(altitude: float, F_g: float):
     return amp
 
 
+#: forward runs of the gust gradient's scan (uniform in H, the bounds included)
+GUST_SCAN = 5
+
+
+def tune_1d(prob: PeakProblem, name: str, lo: float, hi: float, n_scan: int = GUST_SCAN, max_newton: int = 5,
+            xtol: float = 2e-3) -> SearchResult:
+    """Worst value of a one-parameter case: a uniform scan of ``n_scan`` forward runs brackets the best
+    sample between its neighbours, then a safeguarded Newton-secant iteration on the exact derivative
+    ``g = d peak / d p`` (the active sample's tangent, one tangent run per iterate, which gives the value
+    too): the first step uses the curvature of the parabola through the best scan point and its
+    neighbours, later ones the secant of ``g``; a step leaving the bracket (or a curvature that is not
+    negative) bisects it, the sign of ``g`` shrinks it. Stops when the step is below ``xtol`` of the range,
+    ``g`` points out of the box at a bound, ``max_newton`` iterates or the budget. Returns the best true
+    peak met."""
+    import time as _time
+
+    from .worst_case import BudgetExhausted
+
+    t0 = _time.perf_counter()
+    H = np.linspace(lo, hi, n_scan)
+    vals = np.array([prob.peak_measure(prob.evaluate(np.array([x]), False, "design")[0]) for x in H])
+    k = int(np.argmax(vals))
+    a, b = H[max(k - 1, 0)], H[min(k + 1, n_scan - 1)]
+    tol = xtol * (hi - lo)
+
+    def grad(x: float) -> tuple[float, float]:
+        p = np.array([x])
+        _, _, s, _, _ = prob.evaluate(p, False, "search")
+        _, _, s, ds, _ = prob.evaluate(p, True, "search", level=float(np.max(s)))
+        i = int(np.argmax(s))
+        return float(s[i]), float(ds[i, 0])
+
+    # first iterate: the vertex of the parabola through the best scan point and its neighbours
+    x, curv = H[k], -1.0
+    if 0 < k < n_scan - 1:
+        d = H[1] - H[0]
+        curv = (vals[k + 1] - 2 * vals[k] + vals[k - 1]) / d**2
+        if curv < 0:
+            x = float(np.clip(H[k] - (vals[k + 1] - vals[k - 1]) / (2 * d * curv), a, b))
+    try:
+        xp = gp = None
+        for _ in range(max_newton):
+            _, g = grad(x)
+            if (x <= lo and g <= 0) or (x >= hi and g >= 0):
+                break  # the optimum is the bound
+            if g > 0:
+                a = max(a, x)
+            else:
+                b = min(b, x)
+            if xp is not None and x != xp:
+                curv = (g - gp) / (x - xp)
+            xn = x - g / curv if curv < 0 else 0.5 * (a + b)
+            if not (a < xn < b):
+                xn = 0.5 * (a + b)
+            xp, gp = x, g
+            if abs(xn - x) < tol or b - a < tol:
+                break
+            x = xn
+    except BudgetExhausted:
+        prob.say(f"budget of {prob.budget:g} simulation equivalents reached")
+    best = max(prob.log, key=lambda e: prob.peak_measure(e.value))
+    start = H[k]
+    return SearchResult([name], best.p, best.value, best.time, np.array([start]),
+                        prob.evaluate(np.array([start]), False, "design")[0], prob.log, prob.simulations(),
+                        _time.perf_counter() - t0, extra={"tangent_cost_ratio": prob.tangent_ratio,
+                                                          "n_forward": len(prob.forward_times),
+                                                          "n_tangent": len(prob.tangent_times)})
+
+
 def search_gust(point: IntegralTrim, load: str, sense: str, gradient: tuple[float, float], amplitude: float | None,
                 F_g: float | None, starts: int = 2, check: bool = True, progress=None,
-                bandwidth: float | None = None) -> tuple[SearchResult, Sensitivity]:
+                bandwidth: float | None = None, budget: float | None = GUST_BUDGET) -> tuple[SearchResult, Sensitivity]:
     """Tuned 1-cos gust over ``H`` in ``gradient`` (m): fixed ``amplitude`` (m/s) or, with ``F_g``, the
-    CS-25 design gust; plus the matched-filter bound with the tuned gust's energy."""
+    CS-25 design gust (:func:`tune_1d`: scan of ``max(5, 2 starts + 1)`` gradients, then Newton-secant on
+    the exact ``d peak / dH``, within ``budget`` simulation equivalents); plus the matched-filter bound with
+    the tuned gust's energy."""
     V = point.trim.speed
     amp = amplitude if amplitude is not None else design_gust_amplitude(point.trim.altitude, F_g)
     sens = Sensitivity(point, 1, [load], inputs=gust_input(point, amp), gust_tangents=True)
     h = min(0.05, 2.0 * gradient[0] / V / 20.0)
     T = 2.0 * gradient[1] / V + 3.0
-    prob = PeakProblem(sens, T, h, sense, _trim_value(point, load), progress)
-    lo, hi = np.array([gradient[0]]), np.array([gradient[1]])
-    design = np.linspace(gradient[0], gradient[1], max(3 * starts, 3))[:, None]
-    res = multistart(prob, ["gradient_m"], lo, hi, starts, design)
+    prob = PeakProblem(sens, T, h, sense, _trim_value(point, load), progress, budget)
+    res = tune_1d(prob, "gradient_m", gradient[0], gradient[1], max(GUST_SCAN, 2 * starts + 1))
     Hw = float(res.worst_p[0])
     Uw = amp if not callable(amp) else amp(Hw)[0]
-    res.extra.update(trim_value=prob.trim_value, amplitude=float(Uw), step=h, duration=T)
+    res.extra.update(trim_value=prob.trim_value, amplitude=float(Uw), step=h, duration=T, budget=budget)
     if check:
         res.extra["gradient_check"] = gradient_check(prob, res.worst_p, np.array([CHECK_STEPS["gradient_m"]]))
     # matched-filter bound with the tuned gust's energy
@@ -261,5 +367,6 @@ def search_rudder(point: IntegralTrim, load: str, sense: str, duration: float, t
     return res, sens
 
 
-__all__ = ["CHECK_STEPS", "RESIMULATION_TOL", "design_gust_amplitude", "search_encounter", "search_gust", "search_rudder",
-           "sense_peak", "standard_rudder_inputs"]
+__all__ = ["CHECK_STEPS", "ENCOUNTER_BUDGET", "ENCOUNTER_OBJECTIVE_SCALE", "ENCOUNTER_STARTS", "GUST_BUDGET",
+           "RESIMULATION_TOL", "SCREEN_LEVELS", "SCREEN_STEP", "design_gust_amplitude", "search_encounter",
+           "search_gust", "search_rudder", "sense_peak", "standard_rudder_inputs", "tune_1d"]
