@@ -50,6 +50,7 @@ from typing import Callable
 import casadi as ca
 import numpy as np
 
+from .graphs import LAG_OUTPUTS
 from .linearise import IntegralTrim
 from .partitioned import PartitionedModel
 from .simulate import ROS34PW2, _check, w_step
@@ -220,7 +221,7 @@ class Sensitivity:
                                                            [outs, dout], CSE))
         return self._tangent_fns[key]
 
-    def _core_lag(self, xs: ca.MX, u: ca.MX, L: ca.MX) -> list:
+    def _core_lag(self, xs: ca.MX, u: ca.MX, L: ca.MX) -> dict:
         """The model's ``core_lag`` graph (:meth:`.IntegralModel.lag_equations`) *inlined*: the stage
         and output graphs then keep only the nodes their outputs need (a call node would evaluate all
         671 outputs with every ``xdot`` and its forward derivatives per direction: measured 0.25 ->
@@ -228,21 +229,22 @@ class Sensitivity:
         m = self.point.model
         f = m.core_lag
         f = f if isinstance(f, ca.Function) else f.function  # the cache's lazily loaded Function
-        return f.call([xs, u, L, ca.DM(m.parameter_defaults)], True)
+        return dict(zip(LAG_OUTPUTS, f.call([xs, u, L, ca.DM(m.parameter_defaults)], True)))
 
     def _small_part(self, xs: ca.MX, z: ca.MX, u: ca.MX) -> tuple[ca.MX, ca.MX]:
         """``(x_s', u_A)`` of :attr:`.PartitionedModel.f_s` (nodal loads ``L = Phi (Phi^T Phi)^-1 z``),
         built from the inlined core graph."""
         pm, m = self.pm, self.point.model
         Qz = pm.Phi @ np.linalg.inv(pm.Phi.T @ pm.Phi)
-        xdot, _, etadd = self._core_lag(xs, u, ca.mtimes(ca.DM(Qz), z))
+        ex = self._core_lag(xs, u, ca.mtimes(ca.DM(Qz), z))
+        xdot, etadd = ex["xdot"], ex["etadd"]
         if not pm.nuA:
             return xdot, ca.MX(0, 1)
         sl = m.state.split(ca.vertcat(xs, ca.DM.zeros(pm.nA)))
         return xdot, ca.vertcat(sl["eta_dot"], etadd)
 
     def _output_graph(self, xs: ca.MX, u: ca.MX, L: ca.MX) -> ca.MX:
-        ys = self._core_lag(xs, u, L)[1]
+        ys = self._core_lag(xs, u, L)["y"]
         return ca.vertcat(*[ys[k] for k in self.kidx])
 
     def simulation(self, r: SensitivityResult, case: str):
