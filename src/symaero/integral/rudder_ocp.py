@@ -149,7 +149,7 @@ def reduce_lag(point: IntegralTrim, load: str, XS: np.ndarray, h: float, tol: fl
     nA, nE = pm.nA, pm.nuA // 2
     if nA == 0 or nE == 0:  # no lag states, or nothing drives them: no lag dynamics to keep
         return np.zeros((nA, 0)), np.zeros((nA, 0)), np.zeros(0), 0.0
-    s_ref = pm.speed_ratio(np.asarray(point.trim.x[:pm.nS], float))
+    s_ref = pm.speed_ratio(np.asarray(point.model.layouts.split_lag(np.asarray(point.trim.x, float))[0], float))
     A = s_ref * (pm.R_dense if pm.R_dense is not None else
                  (pm.R_T.toarray() + _dense_rows(pm)))
     B = pm.scaled_E(s_ref)
@@ -203,7 +203,7 @@ def _load_row(point: IntegralTrim, load: str) -> np.ndarray:
     u = ca.MX.sym("u", m.inputs.size)
     y = m.lag_equations(xs, u, L)["y"][k]
     J = ca.Function("dy_dL", [xs, u, L], [ca.jacobian(y, L)])
-    return np.asarray(J(point.trim.x[:pm.nS], point.trim.u, np.zeros(L.shape[0]))).ravel()
+    return np.asarray(J(point.model.layouts.split_lag(np.asarray(point.trim.x, float))[0], point.trim.u, np.zeros(L.shape[0]))).ravel()
 
 
 def _lag_graph(m, xs, u, L) -> dict:
@@ -222,8 +222,7 @@ def reduced_model(point: IntegralTrim, load: str, W: np.ndarray, V: np.ndarray, 
     pm = PartitionedModel.of(m)
     nS, nA, nz = pm.nS, pm.nA, pm.nz
     r = V.shape[1]
-    x0 = np.asarray(point.trim.x, float)
-    xA0 = x0[nS:]
+    x0s, xA0 = m.layouts.split_lag(np.asarray(point.trim.x, float))
     u0 = np.asarray(point.trim.u, float)
     k = m.outputs.names.index(load)
     e = np.zeros(u0.size)
@@ -290,11 +289,9 @@ def reduced_model(point: IntegralTrim, load: str, W: np.ndarray, V: np.ndarray, 
     xd = ca.vertcat(x, d)
     fj = ca.Function("rudder_rhs_jac", [x, d], [xdot_j, Jfull], ["x", "delta"], ["xdot", "J"])
     gj = ca.Function("rudder_load_jac", [x, d], [y, ca.jacobian(y, xd)], ["x", "delta"], ["y", "J"])
-    xr0 = np.concatenate([x0[:nS], np.zeros(r)])
-    if nA and r:
-        xr0[nS:] = 0.0  # xi = 0 is x_A = x_A,trim
+    xr0 = np.concatenate([x0s, np.zeros(r)])  # xi = 0 is x_A = x_A,trim
     J0 = np.asarray(fj(xr0, 0.0)[1])[:, :-1]
-    names = m.state.names[:nS] + [f"xi_{i + 1}" for i in range(r)]
+    names = m.layouts.structural.names + [f"xi_{i + 1}" for i in range(r)]
     return ReducedRudderModel(f, g, fj, gj, xr0, J0, m.state.size, nA, r, lag_error, hsv, names)
 
 

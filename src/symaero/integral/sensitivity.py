@@ -151,6 +151,7 @@ class Sensitivity:
         self.gust_tangents = gust_tangents
         self.K = None if feedback is None else np.asarray(feedback, float)
         self.x0 = np.asarray(point.trim.x, float)
+        self.x0_s, self.x0_A = point.model.layouts.split_lag(self.x0)  # structural and lag parts of the trim
         self.u0 = np.asarray(point.trim.u, float)
         self._build(field)
 
@@ -177,7 +178,7 @@ class Sensitivity:
         else:
             w = ca.DM.zeros(0)
             zf = ca.DM.zeros(2 * nz)
-        ueff = u if self.K is None else u + ca.mtimes(ca.DM(self.K), xs - ca.DM(self.x0[:nS]))
+        ueff = u if self.K is None else u + ca.mtimes(ca.DM(self.K), xs - ca.DM(self.x0_s))
         sr = ca.norm_2(xs[pm._vb]) / pm.V0
         zt = ze + zf
         xsd, uA = self._small_part(xs, zt[:nz] / sr + zt[nz:] / (sr * sr), ueff)
@@ -272,7 +273,7 @@ class Sensitivity:
         nsteps = max(1, int(np.ceil(t_end / h - 1e-9)))
         h = t_end / nsteps
         nS, nA, nz, nw = pm.nS, pm.nA, pm.nz, pm.nw
-        W = pm.w_solver(tab.gamma * h, self.x0[:nS], self.u0)
+        W = pm.w_solver(tab.gamma * h, self.x0_s, self.u0)
         s = tab.stages
         times = (np.arange(nsteps + 1)[:, None] + tab.c[None, :]) * h
         inp = self.inputs(times.ravel(), p)
@@ -340,9 +341,9 @@ class Sensitivity:
             return fs, fA
 
         xs = np.zeros((nS, ncol))
-        xs[:, 0] = self.x0[:nS]
+        xs[:, 0] = self.x0_s
         xA = np.zeros((nA, ncol))
-        xA[:, 0] = self.x0[nS:]
+        xA[:, 0] = self.x0_A
         hA = pm.H @ xA
         XS = np.zeros((nrun + 1, nS, ncol))
         XA = np.zeros((nrun + 1, nA, ncol))
@@ -367,7 +368,7 @@ class Sensitivity:
         tout = np.arange(nt) * h
         Uo = U[:nt, 0]
         if self.K is not None:
-            Uo = Uo + (XS[:, :, 0] - self.x0[:nS]) @ self.K.T
+            Uo = Uo + (XS[:, :, 0] - self.x0_s) @ self.K.T
         Wo = Wg.reshape(nsteps + 1, s, -1)[:nt, 0].copy()
         if WF is not None:
             Wo += WF[:, :, 0]
