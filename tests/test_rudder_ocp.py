@@ -134,3 +134,10 @@ def test_cli_bad_nlp_step_exits_2(value):
     code, _, err = run_cli("worst-case", COARSE, "--load", LOAD, "--over", "rudder", "--duration", "3", "--nodes", "6",
                            "--nlp-step", value)
     assert code == 2 and "--nlp-step" in err and "Traceback" not in err
+
+
+@pytest.mark.parametrize("option,value", [("--rudder-travel", "inf"), ("--rudder-rate", "nan"), ("--nlp-step", "nan"),
+                                          ("--rudder-travel", "-5")])
+def test_cli_non_finite_limits_exit_2(option, value):
+    code, _, err = run_cli("worst-case", COARSE, "--load", LOAD, "--over", "rudder", option, value)
+    assert code == 2 and option in err and "Traceback" not in err

@@ -15,7 +15,7 @@ import time
 from pathlib import Path
 
 from ..outputs import check_output_folder, savefig_atomic, write_atomic, write_text_atomic
-from .common import ArgumentError, add_model_argument, load, print_json, to_jsonable
+from .common import ArgumentError, add_model_argument, finite_float, load, print_json, to_jsonable
 from .integral_options import add_flight_point_arguments, build_and_trim
 
 OVER = ("encounter", "gust", "rudder")
@@ -69,18 +69,18 @@ def register(sub) -> argparse.ArgumentParser:
     g = p.add_argument_group("gust (CS-25.341 1-cos)")
     g.add_argument("--gradient", default=None, metavar="LO:HI", help="gust gradient H range, m (default 9:107)")
     a = g.add_mutually_exclusive_group()
-    a.add_argument("--amplitude", type=float, default=None, metavar="U", help="fixed gust amplitude U, m/s TAS")
+    a.add_argument("--amplitude", type=finite_float, default=None, metavar="U", help="fixed gust amplitude U, m/s TAS")
     a.add_argument("--cs25", action="store_true", help="design gust U_ds = U_ref F_g (H/107)^(1/6) (default)")
-    g.add_argument("--fg", type=float, default=None, metavar="F",
+    g.add_argument("--fg", type=finite_float, default=None, metavar="F",
                    help="flight-profile alleviation factor F_g (default: from [loads] Z_mo, MLW, MTOW, MZFW; one of the two is needed)")
     g = p.add_argument_group("rudder (optimal control)")
-    g.add_argument("--duration", type=float, default=6.5, metavar="S", help="input duration, s (default 6.5)")
-    g.add_argument("--rudder-travel", type=float, default=None, metavar="DEG",
+    g.add_argument("--duration", type=finite_float, default=6.5, metavar="S", help="input duration, s (default 6.5)")
+    g.add_argument("--rudder-travel", type=finite_float, default=None, metavar="DEG",
                    help=f"rudder travel limit, deg (default: the model's [[control]] rudder travel, else {RUDDER_TRAVEL_DEG:g})")
-    g.add_argument("--rudder-rate", type=float, default=None, metavar="DEG/S",
+    g.add_argument("--rudder-rate", type=finite_float, default=None, metavar="DEG/S",
                    help=f"rudder rate limit, deg/s (default: the model's [[control]] rudder rate, else {RUDDER_RATE_DEG_S:g})")
     g.add_argument("--nodes", type=int, default=13, metavar="N", help="control intervals (default 13)")
-    g.add_argument("--nlp-step", type=float, default=None, metavar="S",
+    g.add_argument("--nlp-step", type=finite_float, default=None, metavar="S",
                    help="largest integration step inside the NLP's intervals, s (default 0.02, the search's step; "
                         "coarser is faster, the re-simulation checks it)")
     return p
