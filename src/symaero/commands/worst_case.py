@@ -303,18 +303,21 @@ def _write_dir(folder: Path, res, sens, case_name: str, summary: dict, model_nam
 
     fig, ax = plt.subplots(figsize=(7, 3.5))
     v = np.array([e.value for e in res.log])
-    ax.plot(np.arange(v.size) + 1, v, ".", label="evaluations")
-    ax.plot(np.arange(v.size) + 1, np.maximum.accumulate(v) if summary["sense"] == "max" else
-            (np.minimum.accumulate(v) if summary["sense"] == "min" else v), "-", label="best so far")
+    ylabel, ys = _load_axis(summary["load"])
+    ax.plot(np.arange(v.size) + 1, ys * v, ".", label="evaluations")
+    ax.plot(np.arange(v.size) + 1, ys * (np.maximum.accumulate(v) if summary["sense"] == "max" else
+            (np.minimum.accumulate(v) if summary["sense"] == "min" else v)), "-", label="best so far")
     ax.set_xlabel("simulation")
-    ax.set_ylabel(summary["load"])
+    ax.set_ylabel(ylabel)
+    ax.ticklabel_format(axis="y", useOffset=False)
+    ax.set_title(f"worst-case search over {summary['over']}: peak of {summary['load']} ({summary['sense']})")
     ax.legend()
     fig.tight_layout()
     savefig_atomic(fig, folder / "search_history.png", dpi=110)
     plt.close(fig)
     fig, axs = plt.subplots(3, 1, figsize=(8, 8), sharex=True)
-    axs[0].plot(sim.t, sim.output(summary["load"]))
-    axs[0].set_ylabel(summary["load"])
+    axs[0].plot(sim.t, ys * sim.output(summary["load"]))
+    axs[0].set_ylabel(ylabel)
     for n in ("alpha", "beta"):
         axs[1].plot(sim.t, np.rad2deg(sim.output(n)), label=f"{n} [deg]")
     axs[1].legend()
@@ -328,6 +331,18 @@ def _write_dir(folder: Path, res, sens, case_name: str, summary: dict, model_nam
     plt.close(fig)
     if case_name == "rudder-history":
         _rudder_plot(folder, res, sim, summary, plt)
+
+
+def _load_axis(name: str) -> tuple[str, float]:
+    """Axis label with unit and the scale to it of a model output (station loads in kN and kN m,
+    :data:`~symaero.integral.plots.LOAD_QUANTITIES`; other outputs in their SI unit)."""
+    from ..integral.plots import LOAD_QUANTITIES
+
+    kind = name.rsplit("_", 1)[-1]
+    for q, label, unit, scale in LOAD_QUANTITIES:
+        if kind == q:
+            return f"{name} ({label}) [{unit}]", scale
+    return name, 1.0
 
 
 def _rudder_plot(folder: Path, res, sim, summary: dict, plt) -> None:
@@ -350,8 +365,9 @@ def _rudder_plot(folder: Path, res, sim, summary: dict, plt) -> None:
     axs[0].legend(fontsize=8)
     axs[1].plot(sim.t, np.rad2deg(sim.output("beta")))
     axs[1].set_ylabel("sideslip beta [deg]")
-    axs[2].plot(sim.t, sim.output(summary["load"]))
-    axs[2].set_ylabel(summary["load"])
+    ylabel, ys = _load_axis(summary["load"])
+    axs[2].plot(sim.t, ys * sim.output(summary["load"]))
+    axs[2].set_ylabel(ylabel)
     axs[2].set_xlabel("t [s]")
     nlp = summary.get("nlp")
     fig.suptitle("optimal rudder input" + (f" (NLP {nlp['states']} states, {nlp['intervals']} intervals, IPOPT "
