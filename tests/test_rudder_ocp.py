@@ -105,6 +105,31 @@ def test_rudder_nlp_peak_equals_the_resimulated_peak(cli_run):
     assert abs(d["resimulation"]["value"] - d["worst"]["value"]) <= 1e-3 * inc
 
 
+def test_symaero_simulate_of_the_returned_input_gives_the_worst_peak(cli_run):
+    """Issue 12: the returned input (DIR/rudder_history.csv) simulated by ``symaero simulate --input
+    control-history``: its peak increment equals the search's to 1e-3 (the issue's criterion; both are
+    the full model with ROS34PW2, the search at its step 0.02 s and simulate at 0.01 s with outputs
+    every 0.02 s, whose difference is the integrator's error, measured ~1e-5 of the increment)."""
+    d, out = cli_run
+    code, stdout, err = run_cli("simulate", COARSE, "--input", "control-history", "--history",
+                                str(out / "rudder_history.csv"), "--duration", str(T), "--json")
+    assert code == 0, err
+    peaks = json.loads(stdout)["incremental_peaks"][LOAD]
+    inc = d["worst"]["value"] - d["trim_value"]
+    simulated = peaks["max"] if inc > 0 else peaks["min"]
+    assert abs(simulated - inc) <= 1e-3 * abs(inc)
+
+
+@pytest.mark.parametrize("text,what", [("t,rudder\n0,0\n0,1\n", "increase"), ("t,rudder\n0,nan\n", "finite"),
+                                       ("t,spoiler\n0,0\n1,2\n", "no control spoiler"), ("x,rudder\n0,0\n", "header"),
+                                       ("t,rudder\n0,abc\n", "not a number")])
+def test_simulate_bad_history_exits_2(tmp_path, text, what):
+    f = tmp_path / "h.csv"
+    f.write_text(text)
+    code, _, err = run_cli("simulate", COARSE, "--input", "control-history", "--history", str(f), "--duration", "1")
+    assert code == 2 and what in err and "Traceback" not in err
+
+
 def test_rudder_optimum_beats_the_standard_inputs(cli_run):
     d, _ = cli_run
     best = d["best_standard_input"]["value"]

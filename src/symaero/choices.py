@@ -12,7 +12,7 @@ CONVERSIONS = ("euler", "backward", "bilinear")
 #: wake models of the time-stepping UVLM
 WAKE_MODELS = ("prescribed", "rigid", "free")
 #: input cases of ``symaero simulate``
-SIMULATION_INPUTS = ("elevator-doublet", "aileron-doublet", "rudder-doublet", "gust-1cos", "wake-vortex")
+SIMULATION_INPUTS = ("elevator-doublet", "aileron-doublet", "rudder-doublet", "gust-1cos", "wake-vortex", "control-history")
 #: integrators of ``symaero simulate``
 SIMULATION_METHODS = ("ros34pw2", "ros2", "rosenbrock", "cvodes")
 #: model integration options of seed 4.2

@@ -22,7 +22,7 @@ NPY_MAGIC = b"\x93NUMPY"
 
 
 class DataFileError(SymaeroError):
-    """A data file is missing, not a numpy file, or holds non-numeric (pickled) data (exit 2)."""
+    """A data file is missing, not a numpy file or CSV table, or holds non-numeric (pickled) data (exit 2)."""
 
     exit_code = 2
 

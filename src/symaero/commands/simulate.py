@@ -42,6 +42,10 @@ def register(sub) -> argparse.ArgumentParser:
     g.add_argument("--age", type=finite_float, default=120.0, metavar="S", help="wake age (lead time of the generator), s")
     g.add_argument("--generator", default="386,79.8,75", metavar="T,B,V",
                    help="generator mass (t), span (m) and speed (m/s) (default: A380 class on approach)")
+    p.add_argument("--history", metavar="FILE.csv", default=None,
+                   help="--input control-history: CSV 't,<control>,...' of deflection increments from the trim, deg "
+                        "(linear between rows, held after the last; symaero worst-case --over rudder --out DIR "
+                        "writes DIR/rudder_history.csv)")
     p.add_argument("--dt", type=finite_float, default=0.02, metavar="S", help="output step, s")
     p.add_argument("--method", choices=METHODS, default="ros34pw2",
                    help="integrator: ros34pw2 (default: Rosenbrock-W of order 3 on the partitioned model - lag "
@@ -113,11 +117,29 @@ def cs25_amplitude(model, args: argparse.Namespace) -> dict | None:
             "gradient": args.gradient}
 
 
+def _history(args: argparse.Namespace):
+    """The ``--history`` table (read and checked before the model is built), or None."""
+    if args.input != "control-history":
+        if args.history is not None:
+            raise ArgumentError("--history applies to --input control-history")
+        return None
+    if args.history is None:
+        raise ArgumentError("--input control-history needs --history FILE.csv")
+    from ..data_files import DataFileError
+    from ..integral.control_history import ControlHistory
+
+    try:
+        return ControlHistory.read_csv(args.history)
+    except DataFileError as exc:
+        raise ArgumentError(f"--history {exc}") from None
+
+
 def run(args: argparse.Namespace) -> int:
     if args.cs25 and (args.input != "gust-1cos" or args.amplitude is not None):
         raise ArgumentError("--cs25 sets the amplitude of --input gust-1cos (not with --amplitude)")
     if args.duration <= 0 or args.dt <= 0 or args.duration / args.dt > 200000:
         raise ArgumentError("--duration and --dt must be positive (and give at most 200000 output steps)")
+    args.control_history = _history(args)
     model = load(args)
     cs25 = cs25_amplitude(model, args)
     several = args.mass_case == "all"
@@ -136,20 +158,28 @@ def _simulate_one(model, args: argparse.Namespace, point, case: str, several: bo
     amp = args.amplitude if args.amplitude is not None else (10.0 if args.input == "gust-1cos" else 2.0)
     if cs25 is not None:
         amp = cs25["U_ds"]
+    amp_out = None if args.input == "control-history" else amp  # a history has no amplitude
     say = (lambda msg: None) if args.json else (lambda msg: print(f"[symaero] {msg}", file=sys.stderr, flush=True))
     t0 = time.perf_counter()
     encounter = None
     if args.input == "wake-vortex":
         encounter = encounter_from_args(args, point.trim.speed)
+    if args.control_history is not None:
+        from ..data_files import DataFileError
+
+        try:
+            args.control_history.check_controls(point.model.control_names)
+        except DataFileError as exc:
+            raise ArgumentError(f"--history {exc}") from None
     try:
         sim = simulate(point, args.input, args.duration, args.dt, amp, args.period, args.gradient, progress=say,
-                       method=args.method, encounter=encounter)
+                       method=args.method, encounter=encounter, history=args.control_history)
     except ValueError as exc:
         raise ArgumentError(str(exc)) from None
     wall = time.perf_counter() - t0
     opts = point.model.options
     context = {"model": model.name, "speed": float(point.trim.speed), "altitude": float(point.trim.altitude),
-               "input": args.input, "amplitude": amp, "structure": opts.structure, "aerodynamics": opts.aerodynamics,
+               "input": args.input, "amplitude": amp_out, "structure": opts.structure, "aerodynamics": opts.aerodynamics,
                "integration": opts.integration}
     if case:
         context["mass_case"] = case
@@ -157,15 +187,17 @@ def _simulate_one(model, args: argparse.Namespace, point, case: str, several: bo
         context["gradient"] = args.gradient
     elif args.input.endswith("-doublet"):
         context["period"] = args.period
+    elif args.control_history is not None:
+        context["history"] = args.history
     elif encounter is not None:
         context["encounter"] = (f"d_V = {args.distance:g} m, Psi_V = {args.psi_v:g} deg, age {args.age:g} s")
     if out_file:
-        write_netcdf(sim, out_file, {k: v for k, v in context.items() if k != "encounter"})
+        write_netcdf(sim, out_file, {k: v for k, v in context.items() if k != "encounter" and v is not None})
     plots = plot_simulation(sim, plot_dir, context) if plot_dir else []
     inc = sim.y - sim.y[0]
     peaks = {n: {"min": float(inc[:, i].min()), "max": float(inc[:, i].max())}
              for i, n in enumerate(sim.output_names) if n not in ("V",)}
-    summary = {"input": args.input, "amplitude": amp, "duration": args.duration, "steps": int(sim.t.size),
+    summary = {"input": args.input, "amplitude": amp_out, "duration": args.duration, "steps": int(sim.t.size),
                "wall_seconds": wall, "realtime_factor": args.duration / wall, "states": len(sim.state_names),
                "incremental_peaks": peaks}
     if encounter is not None:

@@ -297,6 +297,13 @@ def _write_dir(folder: Path, res, sens, case_name: str, summary: dict, model_nam
     r = sens.run(res.worst_p, res.extra["duration"], res.extra["step"], tangent=False)
     sim = sens.simulation(r, case_name)
     write_atomic(folder / "worst_case.nc", lambda tmp: write_netcdf(sim, tmp, {"model": model_name, "input": case_name}))
+    if case_name == "rudder-history":
+        # the optimum as a control history for `symaero simulate --input control-history --history FILE`
+        from ..integral.control_history import ControlHistory
+
+        hist_tab = ControlHistory(np.asarray(res.extra["node_times"], float), ("rudder",),
+                                  np.concatenate([[0.0], res.worst_p])[:, None])
+        write_atomic(folder / "rudder_history.csv", hist_tab.write_csv)
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt

@@ -74,6 +74,8 @@ def case_title(sim: "Simulation", context: dict[str, Any] | None) -> str:
         inp += f" ({c.get('amplitude', 0):g} deg, period {c.get('period', 0):g} s)"
     elif inp == "wake-vortex" and c.get("encounter"):
         inp += f" ({c['encounter']})"
+    elif inp == "control-history" and c.get("history"):
+        inp += f" ({Path(c['history']).name})"
     parts.append(str(inp))
     first = ", ".join(parts)
     model_kind = ", ".join(f"{c[k]} {w}" for k, w in (("structure", "structure"), ("aerodynamics", "aerodynamics"),

@@ -87,10 +87,12 @@ def _smooth_step(t, t0: float, width: float = 0.05, ops=ca):
 
 
 def input_expressions(point: IntegralTrim, case: str, amplitude: float, period: float, gradient: float, t,
-                      ops=ca):
+                      ops=ca, history=None):
     """``u(t)`` and ``w(t)`` of an input case: symbolic (``ops = casadi``, ``t`` an MX scalar) or, with
     ``ops = numpy`` and ``t`` an array of ``nt`` times, the histories ``(nt, nu)`` and ``(nt, 2 nw)``
-    (one definition for both; the partitioned integrators evaluate all stage times at once)."""
+    (one definition for both; the partitioned integrators evaluate all stage times at once).
+    ``case = "control-history"``: the increments of ``history``
+    (:class:`~symaero.integral.control_history.ControlHistory`) on the trim controls."""
     m = point.model
     num = ops is np
     if num:
@@ -111,6 +113,15 @@ def input_expressions(point: IntegralTrim, case: str, amplitude: float, period: 
         u = u0 + (e[None, :] * sig if num else ca.DM(e) * sig)
     elif case == "wake-vortex":
         pass  # the disturbance depends on the state: :func:`simulate` evaluates the field
+    elif case == "control-history":
+        if history is None:
+            raise ValueError("input 'control-history' needs a history (symaero.integral.control_history.ControlHistory)")
+        history.check_controls(m.control_names)
+        E = np.zeros((len(history.names), m.inputs.size))
+        for i, n in enumerate(history.names):
+            E[i, m.inputs.index(n)] = 1.0
+        d = history.increments(t[:, 0] if num else t, ops=ops)
+        u = u0 + (d @ E if num else ca.mtimes(ca.DM(E.T), d))
     elif case == "gust-1cos":
         x = m.surface_points()[:, 0]
         V = point.trim.speed  # the frozen field convects at the trim speed (not the build's V0)
@@ -298,7 +309,9 @@ def step_size(method: str, case: str, dt_out: float, t_end: float, substeps: int
         if case == "wake-vortex":
             target = WAKE_VORTEX_STEP
         else:
-            target = min(MAX_STEP, 0.05 / 5 if case.endswith("-doublet") else 2 * gradient / speed / 20)
+            # 5 steps over a doublet's 0.05 s smoothing; a control history's corners as a doublet's
+            target = min(MAX_STEP, 0.05 / 5 if case.endswith("-doublet") or case == "control-history"
+                         else 2 * gradient / speed / 20)
     else:
         target = dt_out / DEFAULT_SUBSTEPS[method]
     if method != "ros34pw2":  # steps end on the output times
@@ -431,7 +444,7 @@ def integrate_partitioned(pm: PartitionedModel, tableau: WTableau, x0: np.ndarra
 
 def simulate(point: IntegralTrim, case: str, duration: float, dt_out: float = 0.02, amplitude: float = 1.0,
              period: float = 2.0, gradient: float = 50.0, progress=None, method: str = "ros34pw2",
-             substeps: int | None = None, step: float | None = None, encounter=None) -> Simulation:
+             substeps: int | None = None, step: float | None = None, encounter=None, history=None) -> Simulation:
     """Integrate the integral model from the trim point under an input case (module docstring).
 
     ``method``: ``"ros34pw2"`` (default) or ``"ros2"``: :func:`integrate_partitioned`;
@@ -441,7 +454,8 @@ def simulate(point: IntegralTrim, case: str, duration: float, dt_out: float = 0.
     ``step`` (s; rounded to a divisor or a multiple of ``dt_out``), default :func:`step_size`.
     ``case = "wake-vortex"`` flies through the vortex pair of ``encounter``
     (:class:`~symaero.integral.encounter.WakeEncounter`, evaluated at the panels' actual earth
-    positions at every stage).
+    positions at every stage). ``case = "control-history"`` applies ``history``
+    (:class:`~symaero.integral.control_history.ControlHistory`).
     """
     m = point.model
     field = None
@@ -462,7 +476,7 @@ def simulate(point: IntegralTrim, case: str, duration: float, dt_out: float = 0.
     if method in ("ros34pw2", "ros2"):
         pm = PartitionedModel.of(m)
         def inputs(times):
-            return input_expressions(point, case, amplitude, period, gradient, times, ops=np)
+            return input_expressions(point, case, amplitude, period, gradient, times, ops=np, history=history)
 
         inputs(np.zeros(1))  # bad case names raise here
         rate = GustRate(pm, amplitude, gradient, V) if case == "gust-1cos" and pm.nA else None
@@ -477,7 +491,7 @@ def simulate(point: IntegralTrim, case: str, duration: float, dt_out: float = 0.
         return Simulation(grid, np.hstack([XS, XA]), Y, U, m.state.names, m.outputs.names, m.input_names, case)
     t = ca.MX.sym("t")
     x = ca.MX.sym("x", m.state.size)
-    u, w = input_expressions(point, case, amplitude, period, gradient, t)
+    u, w = input_expressions(point, case, amplitude, period, gradient, t, history=history)
     if field is not None:
         w = m.field_disturbance(field, x, t)
     xdot, y = _call(m, x, u, w)
