@@ -35,6 +35,10 @@ trim 1.3-1.8, linearise 2.4-2.9 s. Of a simulate hit (in process, load 4.5): imp
 loading the entry 0.7 s (0.4 s of it rebuilding the structure), trim 0.5 s, partitioned form
 0.1 s, the 5 s of flight itself 2.5 s (2000 stages of ROS34PW2, ~1 ms each), outputs 0.2 s.
 
+Final main of session 4 (numba imported lazily, all branches merged; quiet machine, load 1.0,
+``--repeats 3``): trim miss 6.71 s, hits 1.28-1.51 s; linearise 7.07 / 1.76-2.11 s; simulate 5 s
+8.92 / 2.95-3.66 s; envelope setup 5.35 / 1.26-1.45 s.
+
 Entry of the generic transport after a trim and a linearise: before 160 MB (core.casadi 48,
 jac_linearisation.casadi 89 - 131 MB when a hit built it through the loaded graph -,
 constants.npz 14.4, jac_lag 4.8, core_lag 4.2); after 23.5 MB (core.casadi.gz 12.4,
