@@ -91,6 +91,9 @@ LBFGS_HISTORY = 6
 #: IPOPT's tolerance in phase 1 (KS aggregate; the scaled objective is the aggregate over the start's
 #: peak increment, so 1e-5 of it)
 KS_TOL = 1e-5
+#: largest integration step of the first (KS) phase, s: it only has to bring the active-point phase
+#: near the optimum, which then runs on the fine step (``step``) from its solution (warm-started)
+COARSE_STEP = 0.05
 #: IPOPT warm start of phase 2 from phase 1's primal and dual solution (small barrier parameter and
 #: bound pushes: the start is already near the optimum, often with the controls at their bounds)
 WARM_START = {"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-6, "ipopt.warm_start_bound_push": 1e-9,
@@ -568,14 +571,17 @@ def solve_rudder_ocp(point: IntegralTrim, load: str, sense: str, duration: float
                      nodes: int, p0: np.ndarray, start_states: np.ndarray, step: float = 0.02,
                      trim_value: float | None = None, max_iter: int = 150, tol: float = 1e-7,
                      progress=None, states_step: float | None = None, threads: int = 1,
-                     start_load_range: float | None = None) -> OCPResult:
+                     start_load_range: float | None = None, coarse_step: float | None = COARSE_STEP) -> OCPResult:
     """Direct multiple shooting of the reduced model with IPOPT (module docstring).
 
     ``p0`` (deg at the ``nodes`` nodes): the start input (rate-limited, inside the travel);
     ``start_states`` (nt, nS): the full model's rigid/elastic states under ``p0`` every ``states_step``
     (default ``step``; they weight and check the lag reduction; ``start_load_range``: the range of the load
     in that simulation); ``step``: the largest integration step
-    inside an interval; ``threads``: the intervals evaluated in parallel (CasADi's threaded map).
+    inside an interval; ``threads``: the intervals evaluated in parallel (CasADi's threaded map);
+    ``coarse_step``: the step of the first (KS) phase when larger than ``step`` (the node states and
+    controls mean the same on both grids, so its solution and multipliers warm-start the active-point
+    phase on ``step``; None: one grid).
     """
     say = progress or (lambda msg: None)
     t0 = time.perf_counter()
@@ -605,9 +611,20 @@ def solve_rudder_ocp(point: IntegralTrim, load: str, sense: str, duration: float
     shoot = _Shooting(F, Ft, rm.x0, Xs[1:], S, nodes, M, dt, travel, threads)
     w = ca.MX.sym("w", shoot.nvar)
     g, yv = shoot(w)
-    sv = {"max": yv, "min": -yv, "abs": ca.vertcat(yv, -yv)}[sense]
+
+    def signed_samples(y):
+        return {"max": y, "min": -y, "abs": ca.vertcat(y, -y)}[sense]
+
+    sv = signed_samples(yv)
     c0 = float(np.max(s0))
-    ks = c0 + ca.logsumexp(rho * (sv - c0)) / rho
+    Mc = max(1, int(np.ceil(dt / coarse_step - 1e-9))) if coarse_step else M
+    if Mc < M:  # the KS phase on the coarse grid
+        shoot_ks = _Shooting(interval_function(rm, dt, Mc), interval_tangent_function(rm, dt, Mc), rm.x0, Xs[1:], S,
+                             nodes, Mc, dt, travel, threads)
+        g_ks, yv_ks = shoot_ks(w)
+    else:
+        Mc, shoot_ks, g_ks, yv_ks = M, shoot, g, yv
+    ks = c0 + ca.logsumexp(rho * (signed_samples(yv_ks) - c0)) / rho
     lbw = np.concatenate([np.full(n * nodes, -np.inf), np.full(nodes, -travel), np.full(nodes, -rate)])
     ubw = -lbw
     opts = {"ipopt.hessian_approximation": "limited-memory", "ipopt.limited_memory_max_history": LBFGS_HISTORY,
@@ -618,7 +635,7 @@ def solve_rudder_ocp(point: IntegralTrim, load: str, sense: str, duration: float
     iters = 0
     stats = []
     # phase 1 only has to bring the active-point phase near the optimum: a looser tolerance
-    sol_ks = ca.nlpsol("rudder_ks", "ipopt", {"x": w, "f": -(ks - c0) / scale, "g": g},
+    sol_ks = ca.nlpsol("rudder_ks", "ipopt", {"x": w, "f": -(ks - c0) / scale, "g": g_ks},
                        dict(opts, **{"ipopt.tol": max(tol, KS_TOL)}))
     say("IPOPT, phase 1 (KS aggregate)")
     phases["setup"] = time.perf_counter() - tp
@@ -638,8 +655,10 @@ def solve_rudder_ocp(point: IntegralTrim, load: str, sense: str, duration: float
         return float(np.max(s)), int(np.argmax(s))
 
     best_peak, j_act = peak(best_w)
-    say(f"  {st['return_status']} in {st['iter_count']} iterations: peak measure {best_peak:.6g} "
-        f"({shoot.jac_evals} jacobians, {shoot.jac_seconds:.1f} s; IPOPT wall seconds {timing})")
+    say(f"  {st['return_status']} in {st['iter_count']} iterations ({Mc} steps per interval): peak measure "
+        f"{best_peak:.6g} ({shoot_ks.jac_evals} jacobians, {shoot_ks.jac_seconds:.1f} s; IPOPT wall seconds {timing})")
+    if shoot_ks is not shoot:
+        best_peak = -np.inf  # the fine grid's value of the coarse solution is not a solve of the fine NLP
     seen = set()
     for _ in range(ACTIVE_PASSES):
         if j_act in seen:
@@ -664,6 +683,7 @@ def solve_rudder_ocp(point: IntegralTrim, load: str, sense: str, duration: float
     jb = int(np.argmax(sb)) % Yb.size
     p = best_w[n * nodes:n * nodes + nodes].copy()
     info = {"method": "multiple shooting", "intervals": nodes, "steps_per_interval": M, "step_s": h,
+            "ks_phase_steps_per_interval": Mc,
             "integrator": "ROS34PW2 with constant W (reduced model's exact jacobian at the trim)", "threads": int(threads),
             "states": n, "reduced_from": rm.n_full, "lag_states": rm.lag_order, "lag_states_full": rm.lag_full,
             "lag_reduction": ("balanced truncation (square root) of the lag system, inputs etadot/etaddot, outputs "
@@ -673,8 +693,10 @@ def solve_rudder_ocp(point: IntegralTrim, load: str, sense: str, duration: float
             "peak": "KS aggregate, then the active time point", "rho": rho,
             "iterations": int(iters), "status": stats[-1][1], "solves": [list(s) for s in stats],
             "variables": int(shoot.nvar), "constraints": int(shoot.ng), "tol": tol,
-            "jacobian_evaluations": shoot.jac_evals, "jacobian_seconds": shoot.jac_seconds,
-            "function_evaluations": shoot.value_evals, "function_seconds": shoot.value_seconds,
+            "jacobian_evaluations": shoot.jac_evals + (shoot_ks.jac_evals if shoot_ks is not shoot else 0),
+            "jacobian_seconds": shoot.jac_seconds + (shoot_ks.jac_seconds if shoot_ks is not shoot else 0.0),
+            "function_evaluations": shoot.value_evals + (shoot_ks.value_evals if shoot_ks is not shoot else 0),
+            "function_seconds": shoot.value_seconds + (shoot_ks.value_seconds if shoot_ks is not shoot else 0.0),
             "ipopt_wall_seconds_phase1": timing, "phase_seconds": phases,
             "max_defect": float(np.abs(gv[:n * nodes]).max()), "max_rate_defect_deg": float(np.abs(gv[n * nodes:]).max() * travel),
             "constr_viol_tol": CONSTR_VIOL_TOL, "build_seconds": t_build,
