@@ -110,14 +110,22 @@ def plot_coefficients(ds, folder: Path) -> list[str]:
                 ax.plot(t, ds[n].values[i], lw=0.9, label=str(ds["key"].values[i]))
             ax.set_ylabel(f"d{n}")
             ax.grid(True, alpha=0.3)
-        axs[0].legend(fontsize=6, ncol=4)
-        axs[-1].set_xlabel("t [s]")
-        fig.suptitle(f"incremental aerodynamic coefficients ({'closed' if ap else 'open'} loop)", fontsize=9)
-        p = folder / f"coefficients_{'closed' if ap else 'open'}_loop.png"
-        savefig_atomic(fig, p, dpi=90)
-        plt.close(fig)
-        out.append(str(p))
+        out.append(_save_stacked(fig, axs, "t [s]", f"incremental aerodynamic coefficients ({'closed' if ap else 'open'} loop)",
+                                 folder / f"coefficients_{'closed' if ap else 'open'}_loop.png", ncol=4))
     return out
+
+
+def _save_stacked(fig, axes, xlabel: str, title: str, path: Path, ncol: int) -> str:
+    """Finish a column of shared-x panels (legend on the first, ``xlabel`` on the last, title) and
+    write it atomically; returns the path."""
+    import matplotlib.pyplot as plt
+
+    axes[0].legend(fontsize=6, ncol=ncol)
+    axes[-1].set_xlabel(xlabel)
+    fig.suptitle(title, fontsize=9)
+    savefig_atomic(fig, path, dpi=90)
+    plt.close(fig)
+    return str(path)
 
 
 def plot_envelopes_1d(rows: list[dict], folder: Path) -> list[str]:
@@ -143,13 +151,9 @@ def plot_envelopes_1d(rows: list[dict], folder: Path) -> list[str]:
                             label=f"{ext} {'closed' if ap else 'open'} loop")
             ax.set_ylabel(f"{q} [%]")
             ax.grid(True, alpha=0.3)
-        axs[0, 0].legend(fontsize=6, ncol=2)
-        axs[-1, 0].set_xlabel("station coordinate [m]")
-        fig.suptitle(f"1-D envelopes: {comp} (normalised by the open-loop maximum)", fontsize=9)
-        p = folder / f"envelope_1d_{comp}.png"
-        savefig_atomic(fig, p, dpi=90)
-        plt.close(fig)
-        out.append(str(p))
+        out.append(_save_stacked(fig, axs[:, 0], "station coordinate [m]",
+                                 f"1-D envelopes: {comp} (normalised by the open-loop maximum)",
+                                 folder / f"envelope_1d_{comp}.png", ncol=2))
     return out
 
 
