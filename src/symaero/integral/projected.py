@@ -1,0 +1,150 @@
+"""The structural equations of the integral model in generalised coordinates: a small all-scalar stage graph.
+
+The equations of motion (3.3.3-3.3.7, 3.3.12) see the nodal load vectors of the integral model
+(quasi-steady, lag and gust, elastic-mode, drag and thrust loads, ``6 NG`` rows) only through their
+generalised forces: ``{F_B; M_B} = Phi_gR^T P_g``, ``Phi_gE^T P_g`` of the modal equation, ``Phi_gE^T P^NL``
+of the quasi-flexible correction (4.2.2, 4.2.3) and the lift resultant ``Phi_gR^T P_g`` of the drag polar.
+Written in the coordinates ``zeta = Phi^T v`` of the nodal space (``Phi = [Phi_gR Phi_gE]``, ``6 + nQ``
+columns), :func:`.equations.equations` is *the same function* with every constant folded:
+
+* ``G_Ag -> G_Ag Phi``, ``A0, A1, A2 -> Phi^T A0, Phi^T A1, Phi^T A2`` (RFA), the thrust and drag
+  distributions ``-> Phi^T (.)``; ``Phi_gR -> [I_6; 0]``, ``Phi_gE -> [0; I_nQ]`` (selectors);
+* the lag and gust loads per ``q`` arrive as their generalised forces ``z = Phi^T L`` (what
+  :mod:`.partitioned` passes anyway: ``L = Phi (Phi^T Phi)^-1 z`` has ``Phi^T L = z``);
+* the quasi-steady Kutta-Joukowski loads of the lifting surfaces (:class:`.quasi_steady.QuasiSteadyAero`)
+  are bilinear in ``a = {V_geom; omega_geom; |V| delta}`` per panel, ``f_c = rho (G_a a)_i (B_c a)_i``
+  (``G_a a`` the effective circulation, ``B_c a`` the component ``c`` of ``V_onset x r0``) and their
+  moments about the panel quarter chord are linear in ``f``, so each generalised force is a quadratic
+  form ``Q_k = rho a^T T_k a``, ``T_k = sum_c G_a^T diag(W_c,k) B_c`` (``W`` the projected transfer with
+  the moment arms folded in); the body-panel terms are the same products of few columns.
+
+The result has no nodal or panel vector at all: a few thousand scalar operations, built as a CasADi
+``SX`` graph (no per-instruction overhead of ``MX``), whose forward derivatives in a few directions
+share their partials. It equals the inlined ``core_lag`` graph to round-off (the sums are
+reassociated: ``tests/test_sensitivity_fast.py``). The outputs ``y`` (monitor-station loads) need the
+nodal loads and stay with the model's own graph.
+
+Only models whose quasi-steady data are the VLM's unit solutions have the quadratic form; a model
+loaded from the build cache keeps no VLM data (``qs = None``), so they are recomputed once per model
+(the steady VLM of the lattice, ~1.5 s on the generic transport) and kept with the model object.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import weakref
+from typing import Any
+
+import casadi as ca
+import numpy as np
+import scipy.sparse as sp
+
+from .equations import equations
+from .model import IntegralModel
+from .quasi_steady import QuasiSteadyAero
+
+_QS: "weakref.WeakKeyDictionary[IntegralModel, QuasiSteadyAero]" = weakref.WeakKeyDictionary()
+
+
+def vlm_quasi_steady(model: IntegralModel) -> QuasiSteadyAero | None:
+    """The model's VLM quasi-steady data (recomputed for a cached model, kept per model object);
+    None for a tabulated aerodynamic database."""
+    qs = model.data.qs
+    if isinstance(qs, QuasiSteadyAero):
+        return qs
+    if qs is not None or model.options.aero_database:
+        return None
+    if model not in _QS:
+        from ..aero.steady import SteadyVLM
+
+        _QS[model] = QuasiSteadyAero.from_vlm(SteadyVLM(model.model, model.mach, lattice=model.lattice), model.options.cd0)
+    return _QS[model]
+
+
+class ProjectedQuasiSteady:
+    """The quasi-steady loads of :class:`.quasi_steady.QuasiSteadyAero` as quadratic forms of the
+    projected transfer (module docstring); ``drag_force`` is the original's."""
+
+    def __init__(self, qs: QuasiSteadyAero) -> None:
+        self.qs = qs
+        self._forms: dict[int, tuple[Any, np.ndarray]] = {}
+
+    def _tensor(self, GT: Any) -> tuple[np.ndarray, Any]:
+        """``(T, GT_body)``: ``T`` (nz, na, na) of the surface panels and ``GT`` with only the body
+        columns (``nodal_loads`` of the original forms their terms)."""
+        qs, lat = self.qs, self.qs.lattice
+        GT = np.asarray(GT.toarray() if sp.issparse(GT) else GT, float)
+        ks = np.flatnonzero(~lat.is_body)
+        P = lat.difference_matrix()
+        Ga = np.asarray(P[ks] @ np.hstack([qs.gamma_V, qs.gamma_omega, qs.gamma_ctrl]))  # (NPs, na)
+        na = Ga.shape[1]
+        r0 = (lat.vortex_b - lat.vortex_a)[ks]
+        rm = 0.5 * (lat.vortex_a + lat.vortex_b)[ks] - qs.ref_point
+        E = np.eye(3)
+        B = np.zeros((3, ks.size, na))  # (V_onset(mid) x r0)_c = B_c a
+        for comp in range(3):
+            for c in range(3):
+                B[comp, :, c] = np.cross(E[c][None, :], r0)[:, comp]
+                B[comp, :, 3 + c] = -np.cross(np.cross(E[c][None, :], rm), r0)[:, comp]
+        C = GT[:, (6 * ks[:, None] + np.arange(6)[None, :]).ravel()].reshape(GT.shape[0], ks.size, 6)
+        d = lat.dc25[ks]
+        # m = f x d per panel: out_k = sum_i sum_c W_c[k, i] f_c,i
+        W = np.stack([C[:, :, 0] - C[:, :, 4] * d[:, 2] + C[:, :, 5] * d[:, 1],
+                      C[:, :, 1] + C[:, :, 3] * d[:, 2] - C[:, :, 5] * d[:, 0],
+                      C[:, :, 2] - C[:, :, 3] * d[:, 1] + C[:, :, 4] * d[:, 0]], axis=1)  # (nz, 3, NPs)
+        T = np.einsum("ia,kci,cib->kab", Ga, W, B, optimize=True)
+        GTb = sp.csr_matrix(GT * np.repeat(lat.is_body, 6)[None, :])  # body columns only
+        GTb.eliminate_zeros()
+        return 0.5 * (T + T.transpose(0, 2, 1)), GTb
+
+    def nodal_loads(self, V_geom: Any, omega_geom: Any, controls: Any, rho: Any, GT: Any) -> Any:
+        """``GT P_A`` (the projected transfer ``GT``): ``rho a^T T_k a`` plus the body-panel terms."""
+        key = id(GT)
+        if key not in self._forms:
+            self._forms[key] = (*self._tensor(GT), GT)  # (GT kept: its id stays unique)
+        T, GTb, _ = self._forms[key]
+        nz, na = T.shape[0], T.shape[1]
+        a = ca.vertcat(V_geom, omega_geom, ca.norm_2(V_geom) * controls) if self.qs.gamma_ctrl.shape[1] else \
+            ca.vertcat(V_geom, omega_geom)
+        Ta = ca.mtimes(ca.DM(T.reshape(nz * na, na)), a)
+        out = rho * ca.mtimes(ca.reshape(Ta, na, nz).T, a)
+        if self.qs.lattice.n_bodies:
+            out = out + self.qs.nodal_loads(V_geom, omega_geom, controls, rho, GTb)
+        return out
+
+    def drag_force(self, V_geom: Any, F_geom: Any, rho: Any, cd0=None) -> Any:
+        return self.qs.drag_force(V_geom, F_geom, rho, cd0)
+
+
+def projected_data(model: IntegralModel, qs: QuasiSteadyAero):
+    """The model's :class:`~.build_data.BuildData` in the coordinates ``zeta = Phi^T v`` (module docstring)."""
+    d = model.data
+    Phi = np.hstack([d.Phi_R, d.Phi_E])
+    nz = Phi.shape[1]
+    I = np.eye(nz)
+    PT = Phi.T
+    rf = dataclasses.replace(d.rfa, A0=PT @ np.asarray(d.rfa.A0), A1=PT @ np.asarray(d.rfa.A1), A2=PT @ np.asarray(d.rfa.A2))
+    return dataclasses.replace(
+        d, qs=ProjectedQuasiSteady(qs), G=np.asarray(d.G @ Phi), rfa=rf, Phi_R=I[:, :6], Phi_E=I[:, 6:],
+        M_gg=np.zeros((nz, nz)), S_mon=np.zeros((0, nz)), stations=(), accelerometers=(),
+        thrust_nodal=PT @ np.asarray(d.thrust_nodal), drag_nodal=PT @ np.asarray(d.drag_nodal))
+
+
+def projected_small_part(model: IntegralModel) -> ca.Function | None:
+    """``f(x_s, z, u) -> (x_s', etadd)`` in ``SX`` (``z = Phi^T L``, the lag and gust loads per q at the
+    state's speed), equal to the inlined ``core_lag`` with ``L = Phi (Phi^T Phi)^-1 z``; None when the
+    model's quasi-steady loads are a tabulated database."""
+    qs = vlm_quasi_steady(model)
+    if qs is None:
+        return None
+    data = projected_data(model, qs)
+    lay = model.layouts
+    xs = ca.SX.sym("x_s", lay.structural.size)
+    u = ca.SX.sym("u", lay.inputs.size)
+    z = ca.SX.sym("z", data.Phi_R.shape[0])
+    ex = equations(data, ca.vertcat(xs, ca.DM.zeros(lay.n_lag)), u, ca.DM.zeros(lay.disturbance.size),
+                   ca.DM(model.parameter_defaults), lag_loads=z)
+    return ca.Function("small_part_projected", [xs, z, u], [ex["xdot"], ex["etadd"]], ["x_s", "z", "u"], ["xs_dot", "etadd"])
+
+
+__all__ = ["ProjectedQuasiSteady", "projected_data", "projected_small_part", "vlm_quasi_steady"]
