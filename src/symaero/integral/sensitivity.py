@@ -50,10 +50,18 @@ from typing import Callable
 import casadi as ca
 import numpy as np
 
+from ..aero.flow import BODY_TO_GEOMETRY
+from ..flight.disturbance_fields import body_points
+from ..flight.vortex_normalwash import VortexNormalwash
 from .graphs import LAG_OUTPUTS
 from .linearise import IntegralTrim
 from .partitioned import PartitionedModel
+from .projected import projected_small_part
 from .simulate import ROS34PW2, _check, w_step
+
+#: the fast stage (projected small part, compiled vortex kernel); False: the inlined graphs of the
+#: model (the reference of ``tests/test_sensitivity_fast.py``)
+PROJECTED = True
 
 
 @dataclass
@@ -163,41 +171,56 @@ class Sensitivity:
     def _build(self, field) -> None:
         pm, m = self.pm, self.point.model
         nS, nz, nu, nw, n_p = pm.nS, pm.nz, m.inputs.size, pm.nw, self.n_p
-        xs = ca.MX.sym("x_s", nS)
+        # the small part in generalised coordinates (all scalars, .projected), else the inlined core graph
+        self._proj = projected_small_part(m) if PROJECTED else None
+        # a line-vortex field by the compiled kernel (.vortex_normalwash), else inside the graph
+        self._vortex = None
+        if field is not None and PROJECTED:
+            pts = body_points(m.surface_points(), m.cg)
+            self._vortex = VortexNormalwash.of(field, n_p, pts, m.surface_normals() @ BODY_TO_GEOMETRY)
+        sym = ca.SX if self._proj is not None and (field is None or self._vortex is not None) else ca.MX
+        xs = sym.sym("x_s", nS)
         # {Phi^T (D x_A + A0G w); Phi^T A1G wdot} per unit q at the reference speed V0: the graph
         # scales them by 1/s and 1/s^2 with s = |V_B|/V0 of the stage state (.flight_point), so the
         # tangents carry the speed scaling too
-        ze = ca.MX.sym("z_ext", 2 * nz)
-        u = ca.MX.sym("u", nu)
-        t = ca.MX.sym("t")
-        p = ca.MX.sym("p", n_p)
-        if field is not None:
+        ze = sym.sym("z_ext", 2 * nz)
+        u = sym.sym("u", nu)
+        t = sym.sym("t")
+        p = sym.sym("p", n_p)
+        if field is not None and self._vortex is None:
             fld = field(p)
             w = m.field_disturbance(fld, ca.vertcat(xs, ca.DM.zeros(pm.nA)), t)
             zf = ca.mtimes(ca.DM(pm.Cg), w)
-        else:
-            w = ca.DM.zeros(0)
-            zf = ca.DM.zeros(2 * nz)
+        else:  # (the kernel's field loads arrive in z_ext)
+            w = sym(0, 1)
+            zf = sym.zeros(2 * nz)
         ueff = u if self.K is None else u + ca.mtimes(ca.DM(self.K), xs - ca.DM(self.x0_s))
         sr = ca.norm_2(xs[pm._vb]) / pm.V0
         zt = ze + zf
         xsd, uA = self._small_part(xs, zt[:nz] / sr + zt[nz:] / (sr * sr), ueff)
         # the speed ratio (it scales the lag rows), then the field's {w, wdot} at the panels
         outs = ca.vertcat(xsd, uA, sr, w)
-        self._n_out = (nS, uA.shape[0], 2 * nw if field is not None else 0)
+        self._n_out = (nS, uA.shape[0], w.shape[0])
         args = [xs, ze, u, t, p]
         self._graph = (args, outs)
         self._tangent_fns: dict[tuple[bool, bool], _Buffered] = {}
-        self.stage = _Buffered(ca.Function("stage", args, [outs], CSE))
+        self.stage = _Buffered(ca.Function("stage", args, [outs], CSE if sym is ca.MX else {}))
         # outputs y_K(x_s, u, L) of the nodal lag and gust loads L per unit q at the state's speed
         # (formed in numpy, :meth:`.PartitionedModel.lag_gust_loads`: one BLAS product for all step
         # ends); the tangent rows by one reverse sweep per output (cost independent of n_p), the
         # chain through L (and the speed ratio in it) in numpy
+        xo, uo = ca.MX.sym("x_s", nS), ca.MX.sym("u", nu)
         L = ca.MX.sym("L", pm.A0G.shape[0])
-        y = self._output_graph(xs, u, L)
-        self.out = ca.Function("y_K", [xs, u, L], [y])
-        self.out_jac = ca.Function("y_K_jac", [xs, u, L], [y, ca.jacobian(y, ca.vertcat(xs, u, L))])
+        y = self._output_graph(xo, uo, L)
+        self.out = ca.Function("y_K", [xo, uo, L], [y])
+        self.out_jac = ca.Function("y_K_jac", [xo, uo, L], [y, ca.jacobian(y, ca.vertcat(xo, uo, L))])
         self._w_tangents = self.gust_tangents or field is not None
+        if self._vortex is not None:
+            lay = m.layouts.structural
+            self._rigid = [lay[k] for k in ("r_G", "Theta", "V_B", "omega_B")]
+            self._C0 = np.ascontiguousarray(pm.Cg[:nz, :nw])  # Phi^T A0G, Phi^T A1G (the blocks of Cg)
+            self._C1 = np.ascontiguousarray(pm.Cg[nz:, nw:])
+            self._E1G = pm.E1G if pm.nA else None
 
     def _stage_tangent(self, seed_z: bool, seed_u: bool) -> _Buffered:
         """The stage graph with its forward derivatives in the ``n_p`` tangent directions (built on first
@@ -208,9 +231,10 @@ class Sensitivity:
         if key not in self._tangent_fns:
             (xs, ze, u, t, p), outs = self._graph
             n_p = self.n_p
-            dxs = ca.MX.sym("dx_s", xs.shape[0], n_p)
-            dze = ca.MX.sym("dz_ext", ze.shape[0], n_p)
-            du = ca.MX.sym("du", u.shape[0], n_p)
+            sym = type(xs)
+            dxs = sym.sym("dx_s", xs.shape[0], n_p)
+            dze = sym.sym("dz_ext", ze.shape[0], n_p)
+            du = sym.sym("du", u.shape[0], n_p)
             v, sd, extra = [xs], [dxs], []
             if seed_z:
                 v.append(ze), sd.append(dze), extra.append(dze)
@@ -219,7 +243,7 @@ class Sensitivity:
             v.append(p), sd.append(ca.DM.eye(n_p))
             dout = ca.jtimes(outs, ca.vertcat(*v), ca.vertcat(*sd))
             self._tangent_fns[key] = _Buffered(ca.Function("stage_tangent", [xs, ze, u, t, p, dxs] + extra,
-                                                           [outs, dout], CSE))
+                                                           [outs, dout], CSE if isinstance(xs, ca.MX) else {}))
         return self._tangent_fns[key]
 
     def _core_lag(self, xs: ca.MX, u: ca.MX, L: ca.MX) -> dict:
@@ -232,15 +256,19 @@ class Sensitivity:
         f = f if isinstance(f, ca.Function) else f.function  # the cache's lazily loaded Function
         return dict(zip(LAG_OUTPUTS, f.call([xs, u, L, ca.DM(m.parameter_defaults)], True)))
 
-    def _small_part(self, xs: ca.MX, z: ca.MX, u: ca.MX) -> tuple[ca.MX, ca.MX]:
-        """``(x_s', u_A)`` of :attr:`.PartitionedModel.f_s` (nodal loads ``L = Phi (Phi^T Phi)^-1 z``),
-        built from the inlined core graph."""
+    def _small_part(self, xs, z, u) -> tuple:
+        """``(x_s', u_A)`` of :attr:`.PartitionedModel.f_s`: the projected small part
+        (:func:`.projected.projected_small_part`, ``z`` directly) or the inlined core graph (nodal
+        loads ``L = Phi (Phi^T Phi)^-1 z``)."""
         pm, m = self.pm, self.point.model
-        Qz = pm.Phi @ np.linalg.inv(pm.Phi.T @ pm.Phi)
-        ex = self._core_lag(xs, u, ca.mtimes(ca.DM(Qz), z))
-        xdot, etadd = ex["xdot"], ex["etadd"]
+        if self._proj is not None:
+            xdot, etadd = self._proj(xs, z, u)
+        else:
+            Qz = pm.Phi @ np.linalg.inv(pm.Phi.T @ pm.Phi)
+            ex = self._core_lag(xs, u, ca.mtimes(ca.DM(Qz), z))
+            xdot, etadd = ex["xdot"], ex["etadd"]
         if not pm.nuA:
-            return xdot, ca.MX(0, 1)
+            return xdot, type(xs)(0, 1)
         sl = m.state.split(ca.vertcat(xs, ca.DM.zeros(pm.nA)))
         return xdot, ca.vertcat(sl["eta_dot"], etadd)
 
@@ -290,15 +318,17 @@ class Sensitivity:
                 if nA:
                     dbg = np.einsum("aw,twk->tak", pm.E1G, inp.dw[:, nw:], optimize=True).reshape(nsteps + 1, s, nA, n_p)
         ncol = 1 + n_p
+        vort = self._vortex
         if n_p:
-            seed_z = bool(nA) or dzg is not None
+            seed_z = bool(nA) or dzg is not None or vort is not None
             seed_u = inp.du is not None
             stage_tan = self._stage_tangent(seed_z, seed_u)
         nS_, nuA, nwf = self._n_out
         nrun = nsteps if t_stop is None else min(nsteps, max(1, int(np.ceil(t_stop / h - 1e-9))))
-        WF = np.zeros((nrun + 1, 2 * nw, ncol)) if nwf else None  # field at the step ends
+        WF = np.zeros((nrun + 1, 2 * nw, ncol)) if nwf or vort is not None else None  # field at the step ends
 
-        last: list[np.ndarray] = [np.zeros(0)]
+        last: list = [np.zeros(0), None]
+        rig = getattr(self, "_rigid", None)
 
         def rhs(n: int, j: int, ys, yA, yh):
             z = np.zeros((2 * nz, ncol))
@@ -308,6 +338,13 @@ class Sensitivity:
             if dzg is not None:
                 z[:, 1:] += dzg[n, j]
             tt = times[n, j]
+            if vort is not None:  # the field by the kernel, its generalised loads into z
+                y0 = ys[:, 0]
+                wn, wnd = vort(y0[rig[0]], y0[rig[1]], y0[rig[2]], y0[rig[3]], tt, p,
+                               tuple(ys[r, 1:] for r in rig) if n_p else None)
+                z[:nz] += self._C0 @ wn
+                z[nz:] += self._C1 @ wnd
+                last[1] = (wn, wnd)
             if n_p:
                 extra = ([z[:, 1:]] if seed_z else []) + ([dU[n, j]] if seed_u else [])
                 o, do = stage_tan(ys[:, 0], z[:, 0], U[n, j], tt, p, ys[:, 1:], *extra)
@@ -338,6 +375,8 @@ class Sensitivity:
                 fA[:, 1:] += dbg[n, j]
             if nwf:
                 fA += pm.E1G @ F[nS + nuA + 1 + nw:]
+            if vort is not None:
+                fA += self._E1G @ last[1][1]
             return fs, fA
 
         xs = np.zeros((nS, ncol))
@@ -351,7 +390,9 @@ class Sensitivity:
 
         def rhs0(n: int, ys, yA, yh):
             out = rhs(n, 0, ys, yA, yh)
-            if WF is not None:
+            if vort is not None:
+                WF[n, pm._w], WF[n, pm._wd] = last[1]
+            elif WF is not None:
                 WF[n] = last[0][nS + nuA + 1:]
             return out
 
