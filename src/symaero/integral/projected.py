@@ -39,6 +39,7 @@ import casadi as ca
 import numpy as np
 import scipy.sparse as sp
 
+from ..flight.loads import station_load_names
 from .equations import equations
 from .model import IntegralModel
 from .quasi_steady import QuasiSteadyAero
@@ -116,35 +117,74 @@ class ProjectedQuasiSteady:
         return self.qs.drag_force(V_geom, F_geom, rho, cd0)
 
 
-def projected_data(model: IntegralModel, qs: QuasiSteadyAero):
-    """The model's :class:`~.build_data.BuildData` in the coordinates ``zeta = Phi^T v`` (module docstring)."""
+def projected_data(model: IntegralModel, qs: QuasiSteadyAero, rows: np.ndarray | None = None):
+    """The model's :class:`~.build_data.BuildData` in the coordinates ``zeta = B^T v`` of the nodal space,
+    ``B = [Phi, S_r^T]`` (module docstring): ``rows`` are monitor-station rows ``r`` of ``S_mon`` whose loads
+    become outputs (``S_r L_g`` is then a coordinate too), the other stations' outputs are zero and the
+    accelerometers are left out (their rows are the last of ``y``)."""
     d = model.data
     Phi = np.hstack([d.Phi_R, d.Phi_E])
     nz = Phi.shape[1]
-    I = np.eye(nz)
-    PT = Phi.T
-    rf = dataclasses.replace(d.rfa, A0=PT @ np.asarray(d.rfa.A0), A1=PT @ np.asarray(d.rfa.A1), A2=PT @ np.asarray(d.rfa.A2))
+    rows = np.zeros(0, int) if rows is None else np.asarray(rows, int)
+    S = d.S_mon.toarray() if sp.issparse(d.S_mon) else np.asarray(d.S_mon)
+    B = np.hstack([Phi, S[rows].T]) if rows.size else Phi
+    nb = B.shape[1]
+    I = np.eye(nb)
+    BT = B.T
+    rf = dataclasses.replace(d.rfa, A0=BT @ np.asarray(d.rfa.A0), A1=BT @ np.asarray(d.rfa.A1), A2=BT @ np.asarray(d.rfa.A2))
+    M = np.zeros((nb, nb))
+    M[:, :nz] = BT @ (d.M_gg @ Phi)  # (M_gg Phi_R, M_gg Phi_E are the only products with M_gg)
+    Sp = np.zeros((S.shape[0], nb))
+    Sp[rows, nz + np.arange(rows.size)] = 1.0
     return dataclasses.replace(
-        d, qs=ProjectedQuasiSteady(qs), G=np.asarray(d.G @ Phi), rfa=rf, Phi_R=I[:, :6], Phi_E=I[:, 6:],
-        M_gg=np.zeros((nz, nz)), S_mon=np.zeros((0, nz)), stations=(), accelerometers=(),
-        thrust_nodal=PT @ np.asarray(d.thrust_nodal), drag_nodal=PT @ np.asarray(d.drag_nodal))
+        d, qs=ProjectedQuasiSteady(qs), G=np.asarray(d.G @ B), rfa=rf, Phi_R=I[:, :6], Phi_E=I[:, 6:nz],
+        M_gg=M, S_mon=Sp, accelerometers=(),
+        thrust_nodal=BT @ np.asarray(d.thrust_nodal), drag_nodal=BT @ np.asarray(d.drag_nodal)), B
+
+
+def _projected_equations(model: IntegralModel, rows: np.ndarray | None, sym: type = ca.SX):
+    qs = vlm_quasi_steady(model)
+    if qs is None:
+        return None
+    data, B = projected_data(model, qs, rows)
+    lay = model.layouts
+    xs = sym.sym("x_s", lay.structural.size)
+    u = sym.sym("u", lay.inputs.size)
+    z = sym.sym("zeta", B.shape[1])
+    ex = equations(data, ca.vertcat(xs, ca.DM.zeros(lay.n_lag)), u, ca.DM.zeros(lay.disturbance.size),
+                   ca.DM(model.parameter_defaults), lag_loads=z)
+    return xs, u, z, ex, data, B
+
+
+def projected_outputs(model: IntegralModel, names: list[str]) -> tuple[ca.Function, np.ndarray] | None:
+    """``(y(x_s, u, zeta), B)``: the outputs ``names`` in ``SX`` from the lag and gust loads' coordinates
+    ``zeta = B^T L`` (``B = [Phi, S_r^T]`` with the stations' rows of the named station loads); equal to
+    the model's output graph of ``L``. None for a tabulated database or an accelerometer output."""
+    ynames = list(model.outputs.names)
+    stations = station_load_names(model.data.stations)
+    if not all(n in ynames for n in names):
+        return None
+    rows = sorted({stations.index(n) for n in names if n in stations})
+    built = _projected_equations(model, np.array(rows, int))
+    if built is None:
+        return None
+    xs, u, z, ex, _, B = built
+    yn = list(ex["y_names"])
+    if not all(n in yn and yn.index(n) == ynames.index(n) for n in names):
+        return None  # (an accelerometer output: the projection leaves them out)
+    y = ca.vertcat(*[ex["y"][yn.index(n)] for n in names])
+    return ca.Function("y_projected", [xs, u, z], [y], ["x_s", "u", "zeta"], ["y"]), B
 
 
 def projected_small_part(model: IntegralModel) -> ca.Function | None:
     """``f(x_s, z, u) -> (x_s', etadd)`` in ``SX`` (``z = Phi^T L``, the lag and gust loads per q at the
     state's speed), equal to the inlined ``core_lag`` with ``L = Phi (Phi^T Phi)^-1 z``; None when the
     model's quasi-steady loads are a tabulated database."""
-    qs = vlm_quasi_steady(model)
-    if qs is None:
+    built = _projected_equations(model, None)
+    if built is None:
         return None
-    data = projected_data(model, qs)
-    lay = model.layouts
-    xs = ca.SX.sym("x_s", lay.structural.size)
-    u = ca.SX.sym("u", lay.inputs.size)
-    z = ca.SX.sym("z", data.Phi_R.shape[0])
-    ex = equations(data, ca.vertcat(xs, ca.DM.zeros(lay.n_lag)), u, ca.DM.zeros(lay.disturbance.size),
-                   ca.DM(model.parameter_defaults), lag_loads=z)
+    xs, u, z, ex, _, _ = built
     return ca.Function("small_part_projected", [xs, z, u], [ex["xdot"], ex["etadd"]], ["x_s", "z", "u"], ["xs_dot", "etadd"])
 
 
-__all__ = ["ProjectedQuasiSteady", "projected_data", "projected_small_part", "vlm_quasi_steady"]
+__all__ = ["ProjectedQuasiSteady", "projected_data", "projected_outputs", "projected_small_part", "vlm_quasi_steady"]

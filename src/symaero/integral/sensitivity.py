@@ -56,7 +56,7 @@ from ..flight.vortex_normalwash import VortexNormalwash
 from .graphs import LAG_OUTPUTS
 from .linearise import IntegralTrim
 from .partitioned import PartitionedModel
-from .projected import projected_small_part
+from .projected import projected_outputs, projected_small_part
 from .simulate import ROS34PW2, _check, w_step
 
 #: the fast stage (projected small part, compiled vortex kernel); False: the inlined graphs of the
@@ -209,9 +209,21 @@ class Sensitivity:
         # (formed in numpy, :meth:`.PartitionedModel.lag_gust_loads`: one BLAS product for all step
         # ends); the tangent rows by one reverse sweep per output (cost independent of n_p), the
         # chain through L (and the speed ratio in it) in numpy
-        xo, uo = ca.MX.sym("x_s", nS), ca.MX.sym("u", nu)
-        L = ca.MX.sym("L", pm.A0G.shape[0])
-        y = self._output_graph(xo, uo, L)
+        # (projected: the loads' coordinates zeta = B^T L instead of L, .projected.projected_outputs)
+        po = projected_outputs(m, self.names) if PROJECTED else None
+        if po is not None:
+            fy, B = po
+            xo, uo, L = ca.SX.sym("x_s", nS), ca.SX.sym("u", nu), ca.SX.sym("zeta", B.shape[1])
+            y = fy(xo, uo, L)
+        else:
+            B = None
+            xo, uo = ca.MX.sym("x_s", nS), ca.MX.sym("u", nu)
+            L = ca.MX.sym("L", pm.A0G.shape[0])
+            y = self._output_graph(xo, uo, L)
+        # the matrices of the loads L = (A0G w + D x_A) / s + A1G wdot / s^2 (in the coordinates B^T L)
+        self._LA0G = pm.A0G if B is None else B.T @ pm.A0G
+        self._LA1G = pm.A1G if B is None else B.T @ pm.A1G
+        self._LD = (pm.D if B is None else B.T @ pm.D) if pm.nA else None
         self.out = ca.Function("y_K", [xo, uo, L], [y])
         self.out_jac = ca.Function("y_K_jac", [xo, uo, L], [y, ca.jacobian(y, ca.vertcat(xo, uo, L))])
         self._w_tangents = self.gust_tangents or field is not None
@@ -242,8 +254,9 @@ class Sensitivity:
                 v.append(u), sd.append(du), extra.append(du)
             v.append(p), sd.append(ca.DM.eye(n_p))
             dout = ca.jtimes(outs, ca.vertcat(*v), ca.vertcat(*sd))
+            # one (n_out, 1 + n_p) result: values and tangents side by side
             self._tangent_fns[key] = _Buffered(ca.Function("stage_tangent", [xs, ze, u, t, p, dxs] + extra,
-                                                           [outs, dout], CSE if isinstance(xs, ca.MX) else {}))
+                                                           [ca.horzcat(outs, dout)], CSE if isinstance(xs, ca.MX) else {}))
         return self._tangent_fns[key]
 
     def _core_lag(self, xs: ca.MX, u: ca.MX, L: ca.MX) -> dict:
@@ -347,10 +360,9 @@ class Sensitivity:
                 last[1] = (wn, wnd)
             if n_p:
                 extra = ([z[:, 1:]] if seed_z else []) + ([dU[n, j]] if seed_u else [])
-                o, do = stage_tan(ys[:, 0], z[:, 0], U[n, j], tt, p, ys[:, 1:], *extra)
-                F = np.hstack([o, do])
+                F = stage_tan(ys[:, 0], z[:, 0], U[n, j], tt, p, ys[:, 1:], *extra)[0]
             else:
-                F = self.stage(ys[:, 0], z[:, 0], U[n, j], tt, p)[0].copy()
+                F = self.stage(ys[:, 0], z[:, 0], U[n, j], tt, p)[0]
             last[0] = F
             fs = F[:nS].copy()
             if not nA:
@@ -393,7 +405,7 @@ class Sensitivity:
             if vort is not None:
                 WF[n, pm._w], WF[n, pm._wd] = last[1]
             elif WF is not None:
-                WF[n] = last[0][nS + nuA + 1:]
+                WF[n] = last[0][nS + nuA + 1:].reshape(2 * nw, ncol)
             return out
 
         for n in range(nrun):
@@ -415,7 +427,13 @@ class Sensitivity:
             Wo += WF[:, :, 0]
         nK = len(self.kidx)
         states = (XS[:, :, 0], XA[:, :, 0], Uo, Wo)
-        L = pm.lag_gust_loads(XS[:, :, 0], XA[:, :, 0], Wo)
+        vb = XS[:, pm._vb, 0]
+        sv = np.linalg.norm(vb, axis=1) / pm.V0
+        La = Wo[:, :nw] @ self._LA0G.T
+        if nA:
+            La = La + XA[:, :, 0] @ self._LD.T
+        Lb = Wo[:, nw:] @ self._LA1G.T
+        L = La / sv[:, None] + Lb / (sv * sv)[:, None]  # (:meth:`.PartitionedModel.lag_gust_loads`)
         if not n_p:
             Y = np.asarray(self.out.map(nt)(XS[:, :, 0].T, Uo.T, L.T)).T
             return SensitivityResult(tout, Y, None, self.names, time.perf_counter() - t0, states)
@@ -433,17 +451,11 @@ class Sensitivity:
         # dL = (A0G dw + D dx_A) / s + A1G dwdot / s^2 - ds (La / s^2 + 2 Lb / s^3); the rows of
         # dy/dL are contracted with the matrices first (nK small)
         JL = J[:, :, i1:]
-        vb = XS[:, pm._vb, 0]
-        sv = np.linalg.norm(vb, axis=1) / pm.V0
         ds = np.einsum("tv,tvp->tp", vb, dXS[:, pm._vb]) / (sv * pm.V0 * pm.V0)[:, None]
-        La = Wo[:, :nw] @ pm.A0G.T
-        if nA:
-            La = La + XA[:, :, 0] @ pm.D.T
-        Lb = Wo[:, nw:] @ pm.A1G.T
         gs = (np.einsum("tkl,tl->tk", JL, La) / sv[:, None] ** 2 + 2 * np.einsum("tkl,tl->tk", JL, Lb) / sv[:, None] ** 3)
         dY -= gs[:, :, None] * ds[:, None, :]
         if nA:
-            gD = (JL.reshape(nt * nK, -1) @ pm.D).reshape(nt, nK, nA) / sv[:, None, None]
+            gD = (JL.reshape(nt * nK, -1) @ self._LD).reshape(nt, nK, nA) / sv[:, None, None]
             dY += np.einsum("tka,tap->tkp", gD, XA[:, :, 1:])
         if self._w_tangents:
             dW = np.zeros((nt, 2 * nw, n_p))
@@ -454,8 +466,8 @@ class Sensitivity:
             if WF is not None:
                 dW += WF[:, :, 1:]
             JLf = JL.reshape(nt * nK, -1)
-            g0 = (JLf @ pm.A0G).reshape(nt, nK, nw) / sv[:, None, None]
-            g1 = (JLf @ pm.A1G).reshape(nt, nK, nw) / sv[:, None, None] ** 2
+            g0 = (JLf @ self._LA0G).reshape(nt, nK, nw) / sv[:, None, None]
+            g1 = (JLf @ self._LA1G).reshape(nt, nK, nw) / sv[:, None, None] ** 2
             dY += np.einsum("tkw,twp->tkp", g0, dW[:, :nw]) + np.einsum("tkw,twp->tkp", g1, dW[:, nw:])
         return SensitivityResult(tout, Y, dY, self.names, time.perf_counter() - t0, states)
 
