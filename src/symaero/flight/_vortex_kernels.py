@@ -1,5 +1,11 @@
 """Numba kernel of the panel normalwash of line vortices and its tangents (:mod:`.vortex_normalwash`
-imports this module on first use; the formulas are in that module's docstring)."""
+imports this module on first use; the formulas are in that module's docstring).
+
+Two passes: the values panel by panel (with the profile's branch and its exponentials), keeping the
+partials of every panel in arrays over the panels; then, per direction and vortex, the tangents as
+branch-free loops over the panels on those arrays (structure of arrays: the compiler vectorises them).
+``error_model="numpy"``: no division checks in the loops (a division by zero gives inf/nan as in numpy).
+"""
 
 from __future__ import annotations
 
@@ -8,9 +14,11 @@ import numpy as np
 
 #: profile codes of :func:`panel_normalwash_tangent`
 LAMB_OSEEN, BURNHAM_HALLOCK = 0, 1
+#: partials kept per vortex and panel (rows of the work array)
+_NS = 17
 
 
-@nb.njit(inline="always", cache=True)
+@nb.njit(inline="always", cache=True, error_model="numpy")
 def _profile(kind, x0, lim, x):  # pragma: no cover - compiled
     """``F(x), F'(x), F''(x)`` of the profile factor at ``x = r^2/r_p^2``."""
     if kind == BURNHAM_HALLOCK:
@@ -29,41 +37,35 @@ def _profile(kind, x0, lim, x):  # pragma: no cover - compiled
     return x0 * g, x0 * x0 * g1, x0 * x0 * x0 * g2
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def panel_normalwash_tangent(pB, nB, rG, VB, om, R, dR, drG, dVB, dom, prm, dprm, kind, x0, lim,
                              wn, wnd):  # pragma: no cover - compiled
-    """``w_n, w_n_dot`` at the panels (``pB``, ``nB`` (nw, 3) body axes) of the vortices ``prm`` (nv, 9):
-    ``(Gamma, r_p, dr_p/dt, point (3), axis (3))``, and their tangents in ``nd`` directions
-    (``dR`` (nd, 3, 3), ``drG, dVB, dom`` (nd, 3), ``dprm`` (nd, nv, 9)): ``wn, wnd`` (nw, 1 + nd), the
-    values in column 0, the tangents in the others."""
-    nw = pB.shape[0]
+    """``w_n, w_n_dot`` at the panels (``pB``, ``nB`` (3, nw) body axes, rows x, y, z) of the vortices ``prm``
+    (nv, 9): ``(Gamma, r_p, dr_p/dt, point (3), axis (3))``, and their tangents in ``nd`` directions
+    (``dR`` (nd, 3, 3), ``drG, dVB, dom`` (nd, 3), ``dprm`` (nd, nv, 9)): ``wn, wnd`` (1 + nd, nw), the
+    values in row 0, the tangents in the others."""
+    nw = pB.shape[1]
     nv = prm.shape[0]
     nd = dR.shape[0]
-    S = np.empty((nv, 24))
+    K = np.empty((12, nw))  # E (r_E), D (r_E_dot), N (T^T n), M (T^T (omega x n)); then v_E, v_E_dot
+    U = np.empty((6, nw))
+    S = np.empty((nv, _NS, nw))
     inv2pi = 1.0 / (2.0 * np.pi)
     for i in range(nw):
-        px, py, pz = pB[i, 0], pB[i, 1], pB[i, 2]
-        nx, ny, nz = nB[i, 0], nB[i, 1], nB[i, 2]
-        # body-axis relative velocity of the point and omega x n
+        px, py, pz = pB[0, i], pB[1, i], pB[2, i]
+        nx, ny, nz = nB[0, i], nB[1, i], nB[2, i]
         vx = VB[0] + om[1] * pz - om[2] * py
         vy = VB[1] + om[2] * px - om[0] * pz
         vz = VB[2] + om[0] * py - om[1] * px
         ox = om[1] * nz - om[2] * ny
         oy = om[2] * nx - om[0] * nz
         oz = om[0] * ny - om[1] * nx
-        # earth axes: r_E = r_G + R^T p, r_E_dot = R^T v, n_E = R^T n, m_E = R^T (omega x n)
-        Ex = rG[0] + R[0, 0] * px + R[1, 0] * py + R[2, 0] * pz
-        Ey = rG[1] + R[0, 1] * px + R[1, 1] * py + R[2, 1] * pz
-        Ez = rG[2] + R[0, 2] * px + R[1, 2] * py + R[2, 2] * pz
-        Dx = R[0, 0] * vx + R[1, 0] * vy + R[2, 0] * vz
-        Dy = R[0, 1] * vx + R[1, 1] * vy + R[2, 1] * vz
-        Dz = R[0, 2] * vx + R[1, 2] * vy + R[2, 2] * vz
-        Nx = R[0, 0] * nx + R[1, 0] * ny + R[2, 0] * nz
-        Ny = R[0, 1] * nx + R[1, 1] * ny + R[2, 1] * nz
-        Nz = R[0, 2] * nx + R[1, 2] * ny + R[2, 2] * nz
-        Mx = R[0, 0] * ox + R[1, 0] * oy + R[2, 0] * oz
-        My = R[0, 1] * ox + R[1, 1] * oy + R[2, 1] * oz
-        Mz = R[0, 2] * ox + R[1, 2] * oy + R[2, 2] * oz
+        for a in range(3):
+            K[a, i] = rG[a] + R[0, a] * px + R[1, a] * py + R[2, a] * pz
+            K[3 + a, i] = R[0, a] * vx + R[1, a] * vy + R[2, a] * vz
+            K[6 + a, i] = R[0, a] * nx + R[1, a] * ny + R[2, a] * nz
+            K[9 + a, i] = R[0, a] * ox + R[1, a] * oy + R[2, a] * oz
+        Ex, Ey, Ez, Dx, Dy, Dz = K[0, i], K[1, i], K[2, i], K[3, i], K[4, i], K[5, i]
         ux = uy = uz = 0.0  # v_E
         wx = wy = wz = 0.0  # v_E_dot
         for v in range(nv):
@@ -88,70 +90,101 @@ def panel_normalwash_tangent(pB, nB, rG, VB, om, R, dR, drG, dVB, dom, prm, dprm
             wy += kd * cy + k * ky
             wz += kd * cz + k * kz
             s = S[v]
-            s[0], s[1], s[2], s[3], s[4], s[5] = dx, dy, dz, cx, cy, cz
-            s[6], s[7], s[8], s[9], s[10], s[11] = kx, ky, kz, rp2, x2, F
-            s[12], s[13], s[14], s[15], s[16], s[17] = F1, F2, Gp, k, cck, x2d
-            s[18], s[19] = Gpd, kd
-        wn[i, 0] = Nx * ux + Ny * uy + Nz * uz
-        wnd[i, 0] = Nx * wx + Ny * wy + Nz * wz + Mx * ux + My * uy + Mz * uz
-        for j in range(nd):
-            Q = dR[j]
-            # d(omega x p) and d(omega x n): the body vectors are fixed
-            dvx = dVB[j, 0] + dom[j, 1] * pz - dom[j, 2] * py
-            dvy = dVB[j, 1] + dom[j, 2] * px - dom[j, 0] * pz
-            dvz = dVB[j, 2] + dom[j, 0] * py - dom[j, 1] * px
-            dox = dom[j, 1] * nz - dom[j, 2] * ny
-            doy = dom[j, 2] * nx - dom[j, 0] * nz
-            doz = dom[j, 0] * ny - dom[j, 1] * nx
-            dEx = drG[j, 0] + Q[0, 0] * px + Q[1, 0] * py + Q[2, 0] * pz
-            dEy = drG[j, 1] + Q[0, 1] * px + Q[1, 1] * py + Q[2, 1] * pz
-            dEz = drG[j, 2] + Q[0, 2] * px + Q[1, 2] * py + Q[2, 2] * pz
-            dDx = Q[0, 0] * vx + Q[1, 0] * vy + Q[2, 0] * vz + R[0, 0] * dvx + R[1, 0] * dvy + R[2, 0] * dvz
-            dDy = Q[0, 1] * vx + Q[1, 1] * vy + Q[2, 1] * vz + R[0, 1] * dvx + R[1, 1] * dvy + R[2, 1] * dvz
-            dDz = Q[0, 2] * vx + Q[1, 2] * vy + Q[2, 2] * vz + R[0, 2] * dvx + R[1, 2] * dvy + R[2, 2] * dvz
-            dNx = Q[0, 0] * nx + Q[1, 0] * ny + Q[2, 0] * nz
-            dNy = Q[0, 1] * nx + Q[1, 1] * ny + Q[2, 1] * nz
-            dNz = Q[0, 2] * nx + Q[1, 2] * ny + Q[2, 2] * nz
-            dMx = Q[0, 0] * ox + Q[1, 0] * oy + Q[2, 0] * oz + R[0, 0] * dox + R[1, 0] * doy + R[2, 0] * doz
-            dMy = Q[0, 1] * ox + Q[1, 1] * oy + Q[2, 1] * oz + R[0, 1] * dox + R[1, 1] * doy + R[2, 1] * doz
-            dMz = Q[0, 2] * ox + Q[1, 2] * oy + Q[2, 2] * oz + R[0, 2] * dox + R[1, 2] * doy + R[2, 2] * doz
-            dux = duy = duz = 0.0
-            dwx = dwy = dwz = 0.0
-            for v in range(nv):
-                s = S[v]
-                dx, dy, dz, cx, cy, cz = s[0], s[1], s[2], s[3], s[4], s[5]
-                kx, ky, kz, rp2, x2, F = s[6], s[7], s[8], s[9], s[10], s[11]
-                F1, F2, Gp, k, cck, x2d = s[12], s[13], s[14], s[15], s[16], s[17]
-                Gpd, kd = s[18], s[19]
-                t = dprm[j, v]
-                ex, ey, ez = prm[v, 6], prm[v, 7], prm[v, 8]
-                rp, rpd = prm[v, 1], prm[v, 2]
-                drp, drpd = t[1], t[2]
-                dex, dey, dez = t[6], t[7], t[8]
-                ddx, ddy, ddz = dEx - t[3], dEy - t[4], dEz - t[5]
-                # dc = de x d + e x dd, dk_ = de x r_E_dot + e x d(r_E_dot)
+            s[0, i], s[1, i], s[2, i], s[3, i], s[4, i], s[5, i] = dx, dy, dz, cx, cy, cz
+            s[6, i], s[7, i], s[8, i], s[9, i], s[10, i], s[11, i] = kx, ky, kz, x2, F, F1
+            s[12, i], s[13, i], s[14, i], s[15, i], s[16, i] = F2, k, cck, x2d, kd
+        U[0, i], U[1, i], U[2, i], U[3, i], U[4, i], U[5, i] = ux, uy, uz, wx, wy, wz
+        Nx, Ny, Nz, Mx, My, Mz = K[6, i], K[7, i], K[8, i], K[9, i], K[10, i], K[11, i]
+        wn[0, i] = Nx * ux + Ny * uy + Nz * uz
+        wnd[0, i] = Nx * wx + Ny * wy + Nz * wz + Mx * ux + My * uy + Mz * uz
+    for j in range(nd):
+        Q = dR[j]
+        q00, q01, q02, q10, q11, q12, q20, q21, q22 = (Q[0, 0], Q[0, 1], Q[0, 2], Q[1, 0], Q[1, 1], Q[1, 2],
+                                                       Q[2, 0], Q[2, 1], Q[2, 2])
+        r00, r01, r02, r10, r11, r12, r20, r21, r22 = (R[0, 0], R[0, 1], R[0, 2], R[1, 0], R[1, 1], R[1, 2],
+                                                       R[2, 0], R[2, 1], R[2, 2])
+        dV0, dV1, dV2 = dVB[j, 0], dVB[j, 1], dVB[j, 2]
+        dw0, dw1, dw2 = dom[j, 0], dom[j, 1], dom[j, 2]
+        dg0, dg1, dg2 = drG[j, 0], drG[j, 1], drG[j, 2]
+        w0, w1, w2 = om[0], om[1], om[2]
+        V0, V1, V2 = VB[0], VB[1], VB[2]
+        on = wn[1 + j]
+        ond = wnd[1 + j]
+        # the frame's tangents (dE, dD, dN, dM), then v_E and v_E_dot's, panel-wise
+        dK = np.empty((12, nw))
+        for i in range(nw):
+            px, py, pz = pB[0, i], pB[1, i], pB[2, i]
+            nx, ny, nz = nB[0, i], nB[1, i], nB[2, i]
+            vx = V0 + w1 * pz - w2 * py
+            vy = V1 + w2 * px - w0 * pz
+            vz = V2 + w0 * py - w1 * px
+            ox = w1 * nz - w2 * ny
+            oy = w2 * nx - w0 * nz
+            oz = w0 * ny - w1 * nx
+            dvx = dV0 + dw1 * pz - dw2 * py
+            dvy = dV1 + dw2 * px - dw0 * pz
+            dvz = dV2 + dw0 * py - dw1 * px
+            dox = dw1 * nz - dw2 * ny
+            doy = dw2 * nx - dw0 * nz
+            doz = dw0 * ny - dw1 * nx
+            dK[0, i] = dg0 + q00 * px + q10 * py + q20 * pz
+            dK[1, i] = dg1 + q01 * px + q11 * py + q21 * pz
+            dK[2, i] = dg2 + q02 * px + q12 * py + q22 * pz
+            dK[3, i] = q00 * vx + q10 * vy + q20 * vz + r00 * dvx + r10 * dvy + r20 * dvz
+            dK[4, i] = q01 * vx + q11 * vy + q21 * vz + r01 * dvx + r11 * dvy + r21 * dvz
+            dK[5, i] = q02 * vx + q12 * vy + q22 * vz + r02 * dvx + r12 * dvy + r22 * dvz
+            dK[6, i] = q00 * nx + q10 * ny + q20 * nz
+            dK[7, i] = q01 * nx + q11 * ny + q21 * nz
+            dK[8, i] = q02 * nx + q12 * ny + q22 * nz
+            dK[9, i] = q00 * ox + q10 * oy + q20 * oz + r00 * dox + r10 * doy + r20 * doz
+            dK[10, i] = q01 * ox + q11 * oy + q21 * oz + r01 * dox + r11 * doy + r21 * doz
+            dK[11, i] = q02 * ox + q12 * oy + q22 * oz + r02 * dox + r12 * doy + r22 * doz
+            # the normals' part of the tangents
+            on[i] = dK[6, i] * U[0, i] + dK[7, i] * U[1, i] + dK[8, i] * U[2, i]
+            ond[i] = (dK[6, i] * U[3, i] + dK[7, i] * U[4, i] + dK[8, i] * U[5, i]
+                      + dK[9, i] * U[0, i] + dK[10, i] * U[1, i] + dK[11, i] * U[2, i])
+        for v in range(nv):
+            t = dprm[j, v]
+            G, rp, rpd = prm[v, 0], prm[v, 1], prm[v, 2]
+            ex, ey, ez = prm[v, 6], prm[v, 7], prm[v, 8]
+            dG, drp, drpd = t[0], t[1], t[2]
+            dpx, dpy, dpz = t[3], t[4], t[5]
+            dex, dey, dez = t[6], t[7], t[8]
+            irp = 1.0 / rp
+            irp2 = irp * irp
+            Gp = G * inv2pi * irp2
+            Gpd = -2.0 * Gp * rpd * irp
+            drp2 = 2.0 * rp * drp
+            dGp = dG * inv2pi * irp2 - Gp * drp2 * irp2
+            dGpd = -2.0 * (dGp * rpd * irp + Gp * drpd * irp - Gp * rpd * drp * irp2)
+            s = S[v]
+            for i in range(nw):
+                dx, dy, dz, cx, cy, cz = s[0, i], s[1, i], s[2, i], s[3, i], s[4, i], s[5, i]
+                kx, ky, kz, x2, F, F1 = s[6, i], s[7, i], s[8, i], s[9, i], s[10, i], s[11, i]
+                F2, k, cck, x2d, kd = s[12, i], s[13, i], s[14, i], s[15, i], s[16, i]
+                Dx, Dy, Dz = K[3, i], K[4, i], K[5, i]
+                ddx, ddy, ddz = dK[0, i] - dpx, dK[1, i] - dpy, dK[2, i] - dpz
+                dDx, dDy, dDz = dK[3, i], dK[4, i], dK[5, i]
+                # dc = de x d + e x dd, d(e x r_E_dot) = de x r_E_dot + e x d(r_E_dot)
                 dcx = dey * dz - dez * dy + ey * ddz - ez * ddy
                 dcy = dez * dx - dex * dz + ez * ddx - ex * ddz
                 dcz = dex * dy - dey * dx + ex * ddy - ey * ddx
                 dkx = dey * Dz - dez * Dy + ey * dDz - ez * dDy
                 dky = dez * Dx - dex * Dz + ez * dDx - ex * dDz
                 dkz = dex * Dy - dey * Dx + ex * dDy - ey * dDx
-                drp2 = 2.0 * rp * drp
-                dx2 = (2.0 * (cx * dcx + cy * dcy + cz * dcz) - x2 * drp2) / rp2
-                dGp = t[0] * inv2pi / rp2 - Gp * drp2 / rp2
+                dx2 = (2.0 * (cx * dcx + cy * dcy + cz * dcz) - x2 * drp2) * irp2
                 dF = F1 * dx2
                 dk = dGp * F + Gp * dF
                 dcck = dcx * kx + dcy * ky + dcz * kz + cx * dkx + cy * dky + cz * dkz
-                dx2d = (2.0 * dcck / rp2 - 2.0 * cck * drp2 / (rp2 * rp2)
-                        - 2.0 * (dx2 * rpd / rp + x2 * drpd / rp - x2 * rpd * drp / (rp * rp)))
-                dGpd = -2.0 * (dGp * rpd / rp + Gp * drpd / rp - Gp * rpd * drp / (rp * rp))
+                dx2d = (2.0 * dcck * irp2 - 2.0 * cck * drp2 * irp2 * irp2
+                        - 2.0 * (dx2 * rpd * irp + x2 * drpd * irp - x2 * rpd * drp * irp2))
                 dkd = dGpd * F + Gpd * dF + dGp * F1 * x2d + Gp * F2 * dx2 * x2d + Gp * F1 * dx2d
-                dux += dk * cx + k * dcx
-                duy += dk * cy + k * dcy
-                duz += dk * cz + k * dcz
-                dwx += dkd * cx + kd * dcx + dk * kx + k * dkx
-                dwy += dkd * cy + kd * dcy + dk * ky + k * dky
-                dwz += dkd * cz + kd * dcz + dk * kz + k * dkz
-            wn[i, 1 + j] = dNx * ux + dNy * uy + dNz * uz + Nx * dux + Ny * duy + Nz * duz
-            wnd[i, 1 + j] = (dNx * wx + dNy * wy + dNz * wz + Nx * dwx + Ny * dwy + Nz * dwz
-                          + dMx * ux + dMy * uy + dMz * uz + Mx * dux + My * duy + Mz * duz)
+                dux = dk * cx + k * dcx
+                duy = dk * cy + k * dcy
+                duz = dk * cz + k * dcz
+                dwx = dkd * cx + kd * dcx + dk * kx + k * dkx
+                dwy = dkd * cy + kd * dcy + dk * ky + k * dky
+                dwz = dkd * cz + kd * dcz + dk * kz + k * dkz
+                Nx, Ny, Nz, Mx, My, Mz = K[6, i], K[7, i], K[8, i], K[9, i], K[10, i], K[11, i]
+                on[i] += Nx * dux + Ny * duy + Nz * duz
+                ond[i] += Nx * dwx + Ny * dwy + Nz * dwz + Mx * dux + My * duy + Mz * duz

@@ -78,10 +78,10 @@ class VortexNormalwash:
                  n_p: int) -> None:
         self.shared = shared
         self.kinds = kinds
-        self.pB = np.ascontiguousarray(points_body, float)
-        self.nB = np.ascontiguousarray(normals_body, float)
+        self.pB = np.ascontiguousarray(np.asarray(points_body, float).T)  # (3, nw): rows x, y, z
+        self.nB = np.ascontiguousarray(np.asarray(normals_body, float).T)
         self.n_p = n_p
-        self.nw = self.pB.shape[0]
+        self.nw = self.pB.shape[1]
         self.nv = kinds.size
         # zero-copy evaluation of the shared function (a call with numpy arguments costs ~50 us)
         self._in = [np.zeros(shared.size_in(i), order="F") for i in range(shared.n_in())]
@@ -148,13 +148,13 @@ class VortexNormalwash:
             dRk = np.zeros((0, 3, 3))
             dP = np.zeros((0, nv, 9))
             drG = dV = dom = np.zeros((0, 3))
-        wn = np.empty((self.nw, 1 + nd))
-        wnd = np.empty((self.nw, 1 + nd))
+        wn = np.empty((1 + nd, self.nw))
+        wnd = np.empty((1 + nd, self.nw))
         _kernels().panel_normalwash_tangent(self.pB, self.nB, np.ascontiguousarray(r_G, float), np.ascontiguousarray(V_B, float),
                                             np.ascontiguousarray(omega_B, float), np.ascontiguousarray(R), dRk, drG, dV, dom,
                                             np.ascontiguousarray(prm.T), dP, self.kinds, LAMB_OSEEN_X0, _SERIES_LIMIT,
                                             wn, wnd)
-        return wn, wnd
+        return wn.T, wnd.T
 
 
 __all__ = ["VortexNormalwash", "line_vortices"]
