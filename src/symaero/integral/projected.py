@@ -104,11 +104,15 @@ class ProjectedQuasiSteady:
         if key not in self._forms:
             self._forms[key] = (*self._tensor(GT), GT)  # (GT kept: its id stays unique)
         T, GTb, _ = self._forms[key]
-        nz, na = T.shape[0], T.shape[1]
+        na = T.shape[1]
         a = ca.vertcat(V_geom, omega_geom, ca.norm_2(V_geom) * controls) if self.qs.gamma_ctrl.shape[1] else \
             ca.vertcat(V_geom, omega_geom)
-        Ta = ca.mtimes(ca.DM(T.reshape(nz * na, na)), a)
-        out = rho * ca.mtimes(ca.reshape(Ta, na, nz).T, a)
+        # a^T T_k a = sum_{i <= j} (2 - delta_ij) T_k,ij a_i a_j: one product with the monomials (its
+        # forward derivative is then one product per direction, not two)
+        iu, ju = np.triu_indices(na)
+        Tm = T[:, iu, ju] * np.where(iu == ju, 1.0, 2.0)[None, :]
+        mono = ca.vertcat(*[a[i] * a[j] for i, j in zip(iu, ju)])
+        out = rho * ca.mtimes(ca.DM(Tm), mono)
         if self.qs.lattice.n_bodies:
             out = out + self.qs.nodal_loads(V_geom, omega_geom, controls, rho, GTb)
         return out
@@ -176,15 +180,47 @@ def projected_outputs(model: IntegralModel, names: list[str]) -> tuple[ca.Functi
     return ca.Function("y_projected", [xs, u, z], [y], ["x_s", "u", "zeta"], ["y"]), B
 
 
+def _solves_apart(f: ca.Function) -> ca.Function:
+    """``f`` (MX, with linear-solve nodes) as ``SX`` pieces between ``MX`` solves: the forward derivative
+    of a solve is then a solve with the same matrix (``W dx = db - dW x``), where ``SX`` differentiates
+    the expanded QR factorisation (on the generic transport's 10-mode solve: 2586 operations, 17143 with
+    three directions). The same operations, so the same values to round-off."""
+    ins = [ca.MX.sym(f.name_in(i), f.sparsity_in(i)) for i in range(f.n_in())]
+    outs = f.call(ins, True)
+    g = ca.Function("g", ins, outs)
+    solves = [g.instruction_MX(k) for k in range(g.n_instructions()) if g.instruction_id(k) == ca.OP_SOLVE]
+    if not solves:
+        return f.expand() if not f.is_a("SXFunction") else f
+    X = [ca.MX.sym(f"X{i}", S.sparsity()) for i, S in enumerate(solves)]
+    parts = ca.graph_substitute(outs + [S.dep(d) for S in solves for d in (0, 1)], solves, X)
+    rhs = parts[len(outs):]
+    res: list = []
+    for i, S in enumerate(solves):
+        piece = ca.Function(f"solve_input_{i}", ins + X[:i], [rhs[2 * i], rhs[2 * i + 1]]).expand()
+        b, A = piece(*ins, *res)
+        res.append(ca.solve(A, b))
+    final = ca.Function(f"{f.name()}_rest", ins + X, parts[:len(outs)]).expand()
+    h = ca.Function(f.name(), ins, final(*ins, *res), f.name_in(), f.name_out())
+    # the solve nodes' (rhs, matrix) order, checked at a point
+    rng = np.random.default_rng(0)
+    pt = [rng.standard_normal(f.sparsity_in(i).shape) for i in range(f.n_in())]
+    a, b_ = (np.concatenate([np.asarray(v).ravel() for v in fun(*pt)]) for fun in (f, h))
+    if not np.allclose(a, b_, rtol=1e-9, atol=1e-9 * np.abs(a).max()):
+        raise RuntimeError("splitting the graph at its linear solves changed its values")
+    return h
+
+
 def projected_small_part(model: IntegralModel) -> ca.Function | None:
-    """``f(x_s, z, u) -> (x_s', etadd)`` in ``SX`` (``z = Phi^T L``, the lag and gust loads per q at the
-    state's speed), equal to the inlined ``core_lag`` with ``L = Phi (Phi^T Phi)^-1 z``; None when the
-    model's quasi-steady loads are a tabulated database."""
-    built = _projected_equations(model, None)
+    """``f(x_s, z, u) -> (x_s', etadd)`` (``z = Phi^T L``, the lag and gust loads per q at the state's speed),
+    equal to the inlined ``core_lag`` with ``L = Phi (Phi^T Phi)^-1 z``: ``SX`` pieces and the linear
+    solves of the equations (:func:`_solves_apart`); None when the model's quasi-steady loads are a
+    tabulated database."""
+    built = _projected_equations(model, None, ca.MX)
     if built is None:
         return None
     xs, u, z, ex, _, _ = built
-    return ca.Function("small_part_projected", [xs, z, u], [ex["xdot"], ex["etadd"]], ["x_s", "z", "u"], ["xs_dot", "etadd"])
+    f = ca.Function("small_part_projected", [xs, z, u], [ex["xdot"], ex["etadd"]], ["x_s", "z", "u"], ["xs_dot", "etadd"])
+    return _solves_apart(f)
 
 
 __all__ = ["ProjectedQuasiSteady", "projected_data", "projected_outputs", "projected_small_part", "vlm_quasi_steady"]

@@ -178,7 +178,9 @@ class Sensitivity:
         if field is not None and PROJECTED:
             pts = body_points(m.surface_points(), m.cg)
             self._vortex = VortexNormalwash.of(field, n_p, pts, m.surface_normals() @ BODY_TO_GEOMETRY)
-        sym = ca.SX if self._proj is not None and (field is None or self._vortex is not None) else ca.MX
+        # (SX unless the graph holds the field's MX or the projected part's linear-solve nodes)
+        sym = ca.SX if (self._proj is not None and self._proj.is_a("SXFunction")
+                        and (field is None or self._vortex is not None)) else ca.MX
         xs = sym.sym("x_s", nS)
         # {Phi^T (D x_A + A0G w); Phi^T A1G wdot} per unit q at the reference speed V0: the graph
         # scales them by 1/s and 1/s^2 with s = |V_B|/V0 of the stage state (.flight_point), so the
