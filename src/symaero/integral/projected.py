@@ -44,6 +44,10 @@ from .equations import equations
 from .model import IntegralModel
 from .quasi_steady import QuasiSteadyAero
 
+#: functions of the projected equations kept as ``MX`` calls between the ``SX`` pieces (:func:`_cut_graph`)
+QUADRATIC_FORM = "quasi_steady_quadratic_form"
+
+
 _QS: "weakref.WeakKeyDictionary[IntegralModel, QuasiSteadyAero]" = weakref.WeakKeyDictionary()
 
 
@@ -69,6 +73,7 @@ class ProjectedQuasiSteady:
     def __init__(self, qs: QuasiSteadyAero) -> None:
         self.qs = qs
         self._forms: dict[int, tuple[Any, np.ndarray]] = {}
+        self._mx: dict[int, ca.Function] = {}
 
     def _tensor(self, GT: Any) -> tuple[np.ndarray, Any]:
         """``(T, GT_body)``: ``T`` (nz, na, na) of the surface panels and ``GT`` with only the body
@@ -109,10 +114,17 @@ class ProjectedQuasiSteady:
             ca.vertcat(V_geom, omega_geom)
         # a^T T_k a = sum_{i <= j} (2 - delta_ij) T_k,ij a_i a_j: one product with the monomials (its
         # forward derivative is then one product per direction, not two)
-        iu, ju = np.triu_indices(na)
-        Tm = T[:, iu, ju] * np.where(iu == ju, 1.0, 2.0)[None, :]
-        mono = ca.vertcat(*[a[i] * a[j] for i, j in zip(iu, ju)])
-        out = rho * ca.mtimes(ca.DM(Tm), mono)
+        if isinstance(a, ca.MX):  # a call node (kept as MX products by _cut_graph)
+            if key not in self._mx:
+                am, rm = ca.MX.sym("a", na), ca.MX.sym("rho")
+                Ta = ca.mtimes(ca.DM(T.reshape(-1, na)), am)  # (nz na): T_k a, then a^T T_k a
+                self._mx[key] = ca.Function(QUADRATIC_FORM, [am, rm], [rm * ca.mtimes(ca.reshape(Ta, na, T.shape[0]).T, am)])
+            out = self._mx[key](a, rho)
+        else:
+            iu, ju = np.triu_indices(na)
+            Tm = T[:, iu, ju] * np.where(iu == ju, 1.0, 2.0)[None, :]
+            mono = ca.vertcat(*[a[i] * a[j] for i, j in zip(iu, ju)])
+            out = rho * ca.mtimes(ca.DM(Tm), mono)
         if self.qs.lattice.n_bodies:
             out = out + self.qs.nodal_loads(V_geom, omega_geom, controls, rho, GTb)
         return out
@@ -180,47 +192,56 @@ def projected_outputs(model: IntegralModel, names: list[str]) -> tuple[ca.Functi
     return ca.Function("y_projected", [xs, u, z], [y], ["x_s", "u", "zeta"], ["y"]), B
 
 
-def _solves_apart(f: ca.Function) -> ca.Function:
-    """``f`` (MX, with linear-solve nodes) as ``SX`` pieces between ``MX`` solves: the forward derivative
-    of a solve is then a solve with the same matrix (``W dx = db - dW x``), where ``SX`` differentiates
-    the expanded QR factorisation (on the generic transport's 10-mode solve: 2586 operations, 17143 with
-    three directions). The same operations, so the same values to round-off."""
+def _cut_graph(f: ca.Function) -> ca.Function:
+    """``f`` (MX) as ``SX`` pieces between ``MX`` nodes whose forward derivatives are cheap there: the linear
+    solves (the tangent of ``W x = b`` is a solve with the same matrix, ``W dx = db - dW x``, where ``SX``
+    differentiates the expanded QR factorisation: on the generic transport's 10-mode solve 2586
+    operations, 17143 with three directions) and the quadratic forms of the quasi-steady loads
+    (:data:`QUADRATIC_FORM`: dense products whose derivatives are products again, and which every later
+    piece would otherwise expand again). The same operations, so the same values to round-off."""
     ins = [ca.MX.sym(f.name_in(i), f.sparsity_in(i)) for i in range(f.n_in())]
     outs = f.call(ins, True)
     g = ca.Function("g", ins, outs)
-    solves = [g.instruction_MX(k) for k in range(g.n_instructions()) if g.instruction_id(k) == ca.OP_SOLVE]
-    if not solves:
-        return f.expand() if not f.is_a("SXFunction") else f
-    X = [ca.MX.sym(f"X{i}", S.sparsity()) for i, S in enumerate(solves)]
-    parts = ca.graph_substitute(outs + [S.dep(d) for S in solves for d in (0, 1)], solves, X)
-    rhs = parts[len(outs):]
+    nodes = [g.instruction_MX(k) for k in range(g.n_instructions())
+             if g.instruction_id(k) == ca.OP_SOLVE
+             or (g.instruction_id(k) == ca.OP_CALL and g.instruction_MX(k).which_function().name() == QUADRATIC_FORM)]
+    if not nodes:
+        return f.expand()
+    keys = [S if S.is_op(ca.OP_SOLVE) else S.get_output(0) for S in nodes]  # (a call node's output)
+    X = [ca.MX.sym(f"X{i}", k.sparsity()) for i, k in enumerate(keys)]
+    deps = [[S.dep(d) for d in range(S.n_dep())] for S in nodes]
+    parts = ca.graph_substitute(outs + [d for dl in deps for d in dl], keys, X)
+    pos = len(outs)
     res: list = []
-    for i, S in enumerate(solves):
-        piece = ca.Function(f"solve_input_{i}", ins + X[:i], [rhs[2 * i], rhs[2 * i + 1]]).expand()
-        b, A = piece(*ins, *res)
-        res.append(ca.solve(A, b))
+    for i, S in enumerate(nodes):
+        args = parts[pos:pos + len(deps[i])]
+        pos += len(deps[i])
+        piece = ca.Function(f"{f.name()}_input_{i}", ins + X[:i], args).expand()
+        a = piece(*ins, *res)
+        a = a if isinstance(a, (list, tuple)) else [a]
+        res.append(ca.solve(a[1], a[0]) if S.is_op(ca.OP_SOLVE) else S.which_function()(*a))
     final = ca.Function(f"{f.name()}_rest", ins + X, parts[:len(outs)]).expand()
     h = ca.Function(f.name(), ins, final(*ins, *res), f.name_in(), f.name_out())
-    # the solve nodes' (rhs, matrix) order, checked at a point
+    # (rhs, matrix) order of the solve nodes and the cut: checked at a point
     rng = np.random.default_rng(0)
     pt = [rng.standard_normal(f.sparsity_in(i).shape) for i in range(f.n_in())]
-    a, b_ = (np.concatenate([np.asarray(v).ravel() for v in fun(*pt)]) for fun in (f, h))
-    if not np.allclose(a, b_, rtol=1e-9, atol=1e-9 * np.abs(a).max()):
-        raise RuntimeError("splitting the graph at its linear solves changed its values")
+    a0, b0 = (np.concatenate([np.asarray(v).ravel() for v in fun(*pt)]) for fun in (f, h))
+    if not np.allclose(a0, b0, rtol=1e-9, atol=1e-9 * np.abs(a0).max()):
+        raise RuntimeError("cutting the graph at its linear solves changed its values")
     return h
 
 
 def projected_small_part(model: IntegralModel) -> ca.Function | None:
     """``f(x_s, z, u) -> (x_s', etadd)`` (``z = Phi^T L``, the lag and gust loads per q at the state's speed),
     equal to the inlined ``core_lag`` with ``L = Phi (Phi^T Phi)^-1 z``: ``SX`` pieces and the linear
-    solves of the equations (:func:`_solves_apart`); None when the model's quasi-steady loads are a
+    solves and quadratic forms of the equations (:func:`_cut_graph`); None when the model's quasi-steady loads are a
     tabulated database."""
     built = _projected_equations(model, None, ca.MX)
     if built is None:
         return None
     xs, u, z, ex, _, _ = built
     f = ca.Function("small_part_projected", [xs, z, u], [ex["xdot"], ex["etadd"]], ["x_s", "z", "u"], ["xs_dot", "etadd"])
-    return _solves_apart(f)
+    return _cut_graph(f)
 
 
 __all__ = ["ProjectedQuasiSteady", "projected_data", "projected_outputs", "projected_small_part", "vlm_quasi_steady"]
