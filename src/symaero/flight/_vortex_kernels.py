@@ -41,12 +41,12 @@ def _profile(kind, x0, lim, x):  # pragma: no cover - compiled
 def panel_normalwash_tangent(pB, nB, rG, VB, om, R, dR, drG, dVB, dom, prm, dprm, kind, x0, lim,
                              wn, wnd):  # pragma: no cover - compiled
     """``w_n, w_n_dot`` at the panels (``pB``, ``nB`` (3, nw) body axes, rows x, y, z) of the vortices ``prm``
-    (nv, 9): ``(Gamma, r_p, dr_p/dt, point (3), axis (3))``, and their tangents in ``nd`` directions
-    (``dR`` (nd, 3, 3), ``drG, dVB, dom`` (nd, 3), ``dprm`` (nd, nv, 9)): ``wn, wnd`` (1 + nd, nw), the
+    (9, nv): ``(Gamma, r_p, dr_p/dt, point (3), axis (3))``, and their tangents in ``nd`` directions
+    (``dR`` (3, 3, nd), ``drG, dVB, dom`` (3, nd), ``dprm`` (9, nv, nd)): ``wn, wnd`` (1 + nd, nw), the
     values in row 0, the tangents in the others."""
     nw = pB.shape[1]
-    nv = prm.shape[0]
-    nd = dR.shape[0]
+    nv = prm.shape[1]
+    nd = dR.shape[2]
     K = np.empty((12, nw))  # E (r_E), D (r_E_dot), N (T^T n), M (T^T (omega x n)); then v_E, v_E_dot
     U = np.empty((6, nw))
     S = np.empty((nv, _NS, nw))
@@ -69,9 +69,9 @@ def panel_normalwash_tangent(pB, nB, rG, VB, om, R, dR, drG, dVB, dom, prm, dprm
         ux = uy = uz = 0.0  # v_E
         wx = wy = wz = 0.0  # v_E_dot
         for v in range(nv):
-            G, rp, rpd = prm[v, 0], prm[v, 1], prm[v, 2]
-            ex, ey, ez = prm[v, 6], prm[v, 7], prm[v, 8]
-            dx, dy, dz = Ex - prm[v, 3], Ey - prm[v, 4], Ez - prm[v, 5]
+            G, rp, rpd = prm[0, v], prm[1, v], prm[2, v]
+            ex, ey, ez = prm[6, v], prm[7, v], prm[8, v]
+            dx, dy, dz = Ex - prm[3, v], Ey - prm[4, v], Ez - prm[5, v]
             cx, cy, cz = ey * dz - ez * dy, ez * dx - ex * dz, ex * dy - ey * dx  # e x d
             kx, ky, kz = ey * Dz - ez * Dy, ez * Dx - ex * Dz, ex * Dy - ey * Dx  # e x r_E_dot
             rp2 = rp * rp
@@ -98,14 +98,13 @@ def panel_normalwash_tangent(pB, nB, rG, VB, om, R, dR, drG, dVB, dom, prm, dprm
         wn[0, i] = Nx * ux + Ny * uy + Nz * uz
         wnd[0, i] = Nx * wx + Ny * wy + Nz * wz + Mx * ux + My * uy + Mz * uz
     for j in range(nd):
-        Q = dR[j]
-        q00, q01, q02, q10, q11, q12, q20, q21, q22 = (Q[0, 0], Q[0, 1], Q[0, 2], Q[1, 0], Q[1, 1], Q[1, 2],
-                                                       Q[2, 0], Q[2, 1], Q[2, 2])
+        q00, q01, q02, q10, q11, q12, q20, q21, q22 = (dR[0, 0, j], dR[0, 1, j], dR[0, 2, j], dR[1, 0, j], dR[1, 1, j],
+                                                       dR[1, 2, j], dR[2, 0, j], dR[2, 1, j], dR[2, 2, j])
         r00, r01, r02, r10, r11, r12, r20, r21, r22 = (R[0, 0], R[0, 1], R[0, 2], R[1, 0], R[1, 1], R[1, 2],
                                                        R[2, 0], R[2, 1], R[2, 2])
-        dV0, dV1, dV2 = dVB[j, 0], dVB[j, 1], dVB[j, 2]
-        dw0, dw1, dw2 = dom[j, 0], dom[j, 1], dom[j, 2]
-        dg0, dg1, dg2 = drG[j, 0], drG[j, 1], drG[j, 2]
+        dV0, dV1, dV2 = dVB[0, j], dVB[1, j], dVB[2, j]
+        dw0, dw1, dw2 = dom[0, j], dom[1, j], dom[2, j]
+        dg0, dg1, dg2 = drG[0, j], drG[1, j], drG[2, j]
         w0, w1, w2 = om[0], om[1], om[2]
         V0, V1, V2 = VB[0], VB[1], VB[2]
         on = wn[1 + j]
@@ -144,9 +143,9 @@ def panel_normalwash_tangent(pB, nB, rG, VB, om, R, dR, drG, dVB, dom, prm, dprm
             ond[i] = (dK[6, i] * U[3, i] + dK[7, i] * U[4, i] + dK[8, i] * U[5, i]
                       + dK[9, i] * U[0, i] + dK[10, i] * U[1, i] + dK[11, i] * U[2, i])
         for v in range(nv):
-            t = dprm[j, v]
-            G, rp, rpd = prm[v, 0], prm[v, 1], prm[v, 2]
-            ex, ey, ez = prm[v, 6], prm[v, 7], prm[v, 8]
+            t = dprm[:, v, j]
+            G, rp, rpd = prm[0, v], prm[1, v], prm[2, v]
+            ex, ey, ez = prm[6, v], prm[7, v], prm[8, v]
             dG, drp, drpd = t[0], t[1], t[2]
             dpx, dpy, dpz = t[3], t[4], t[5]
             dex, dey, dez = t[6], t[7], t[8]

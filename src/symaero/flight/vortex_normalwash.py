@@ -83,6 +83,8 @@ class VortexNormalwash:
         self.n_p = n_p
         self.nw = self.pB.shape[1]
         self.nv = kinds.size
+        self._kernel = _kernels().panel_normalwash_tangent
+        self._none = (np.zeros((3, 3, 0)), np.zeros((9, self.nv, 0)), np.zeros((3, 0)), np.zeros((3, 0)), np.zeros((3, 0)))
         # zero-copy evaluation of the shared function (a call with numpy arguments costs ~50 us)
         self._in = [np.zeros(shared.size_in(i), order="F") for i in range(shared.n_in())]
         self._out = [np.zeros(shared.size_out(i), order="F") for i in range(shared.n_out())]
@@ -140,20 +142,16 @@ class VortexNormalwash:
         self._eval()
         R, dR, prm, dprm = self._out
         nv = self.nv
-        if nd:
-            dRk = np.ascontiguousarray(dR.reshape(3, 3, nd, order="F").transpose(2, 0, 1))
-            dP = np.ascontiguousarray(dprm.reshape(9, nv, nd, order="F").transpose(2, 1, 0))
-            drG, dV, dom = (np.ascontiguousarray(d.T) for d in (d_state[0], d_state[2], d_state[3]))
+        if nd:  # (views of the column-major results: the kernel reads any layout)
+            dRk = dR.reshape(3, 3, nd, order="F")
+            dP = dprm.reshape(9, nv, nd, order="F")
+            drG, dV, dom = d_state[0], d_state[2], d_state[3]
         else:
-            dRk = np.zeros((0, 3, 3))
-            dP = np.zeros((0, nv, 9))
-            drG = dV = dom = np.zeros((0, 3))
+            dRk, dP, drG, dV, dom = self._none
         wn = np.empty((1 + nd, self.nw))
         wnd = np.empty((1 + nd, self.nw))
-        _kernels().panel_normalwash_tangent(self.pB, self.nB, np.ascontiguousarray(r_G, float), np.ascontiguousarray(V_B, float),
-                                            np.ascontiguousarray(omega_B, float), np.ascontiguousarray(R), dRk, drG, dV, dom,
-                                            np.ascontiguousarray(prm.T), dP, self.kinds, LAMB_OSEEN_X0, _SERIES_LIMIT,
-                                            wn, wnd)
+        self._kernel(self.pB, self.nB, r_G, V_B, omega_B, R, dRk, drG, dV, dom, prm, dP, self.kinds,
+                     LAMB_OSEEN_X0, _SERIES_LIMIT, wn, wnd)
         return wn.T, wnd.T
 
 

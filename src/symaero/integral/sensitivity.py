@@ -105,14 +105,18 @@ class _Buffered:
         self.args = [np.zeros(f.size_in(i), order="F") for i in range(f.n_in())]
         self.res = [np.zeros(f.size_out(i), order="F") for i in range(f.n_out())]
         self._buf, self._eval = f.buffer()
+        self._flat = [a.reshape(-1, order="F") for a in self.args]  # (views)
         for i, a in enumerate(self.args):
             self._buf.set_arg(i, memoryview(a.reshape(-1, order="F")))
         for i, r in enumerate(self.res):
             self._buf.set_res(i, memoryview(r.reshape(-1, order="F")))
 
     def __call__(self, *args) -> list[np.ndarray]:
-        for a, v in zip(self.args, args):
-            a[...] = np.reshape(np.asarray(v, float), a.shape, order="F")
+        for a, fl, v in zip(self.args, self._flat, args):
+            if np.ndim(v) == 2 and v.shape == a.shape:
+                a[...] = v
+            else:
+                fl[:] = np.ravel(v, order="F")
         self._eval()
         return self.res
 
