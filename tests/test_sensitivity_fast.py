@@ -107,7 +107,7 @@ def test_projected_small_part_and_outputs_equal_the_model_graphs(rigid, unsteady
     point = rigid if which == "rigid" else unsteady
     m = point.model
     pm = PartitionedModel.of(m)
-    f = projected_small_part(m)
+    f = projected_small_part(m).function
     names = ["wing_y2p79_My", "vtp_z1p85_My", "n_z", "alpha", "Fz"]
     fy, B = projected_outputs(m, names)
     kidx = [m.outputs.names.index(n) for n in names]

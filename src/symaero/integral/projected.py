@@ -44,10 +44,12 @@ from .equations import equations
 from .model import IntegralModel
 from .quasi_steady import QuasiSteadyAero
 
-#: functions of the projected equations kept as ``MX`` calls between the ``SX`` pieces (:func:`_cut_graph`)
+#: functions of the projected equations kept as ``MX`` calls between the ``SX`` pieces (:class:`CutGraph`)
 QUADRATIC_FORM = "quasi_steady_quadratic_form"
 
 
+#: the (symmetric) tensors T_k of the quadratic-form Functions, by their names
+_TENSORS: dict[str, np.ndarray] = {}
 _QS: "weakref.WeakKeyDictionary[IntegralModel, QuasiSteadyAero]" = weakref.WeakKeyDictionary()
 
 
@@ -114,11 +116,13 @@ class ProjectedQuasiSteady:
             ca.vertcat(V_geom, omega_geom)
         # a^T T_k a = sum_{i <= j} (2 - delta_ij) T_k,ij a_i a_j: one product with the monomials (its
         # forward derivative is then one product per direction, not two)
-        if isinstance(a, ca.MX):  # a call node (kept as MX products by _cut_graph)
+        if isinstance(a, ca.MX):  # a call node (kept as MX products by CutGraph)
             if key not in self._mx:
                 am, rm = ca.MX.sym("a", na), ca.MX.sym("rho")
                 Ta = ca.mtimes(ca.DM(T.reshape(-1, na)), am)  # (nz na): T_k a, then a^T T_k a
-                self._mx[key] = ca.Function(QUADRATIC_FORM, [am, rm], [rm * ca.mtimes(ca.reshape(Ta, na, T.shape[0]).T, am)])
+                name = f"{QUADRATIC_FORM}_{len(_TENSORS)}"
+                self._mx[key] = ca.Function(name, [am, rm], [rm * ca.mtimes(ca.reshape(Ta, na, T.shape[0]).T, am)])
+                _TENSORS[name] = T
             out = self._mx[key](a, rho)
         else:
             iu, ju = np.triu_indices(na)
@@ -192,56 +196,97 @@ def projected_outputs(model: IntegralModel, names: list[str]) -> tuple[ca.Functi
     return ca.Function("y_projected", [xs, u, z], [y], ["x_s", "u", "zeta"], ["y"]), B
 
 
-def _cut_graph(f: ca.Function) -> ca.Function:
-    """``f`` (MX) as ``SX`` pieces between ``MX`` nodes whose forward derivatives are cheap there: the linear
-    solves (the tangent of ``W x = b`` is a solve with the same matrix, ``W dx = db - dW x``, where ``SX``
-    differentiates the expanded QR factorisation: on the generic transport's 10-mode solve 2586
-    operations, 17143 with three directions) and the quadratic forms of the quasi-steady loads
-    (:data:`QUADRATIC_FORM`: dense products whose derivatives are products again, and which every later
-    piece would otherwise expand again). The same operations, so the same values to round-off."""
-    ins = [ca.MX.sym(f.name_in(i), f.sparsity_in(i)) for i in range(f.n_in())]
-    outs = f.call(ins, True)
-    g = ca.Function("g", ins, outs)
-    nodes = [g.instruction_MX(k) for k in range(g.n_instructions())
-             if g.instruction_id(k) == ca.OP_SOLVE
-             or (g.instruction_id(k) == ca.OP_CALL and g.instruction_MX(k).which_function().name() == QUADRATIC_FORM)]
-    if not nodes:
-        return f.expand()
-    keys = [S if S.is_op(ca.OP_SOLVE) else S.get_output(0) for S in nodes]  # (a call node's output)
-    X = [ca.MX.sym(f"X{i}", k.sparsity()) for i, k in enumerate(keys)]
-    deps = [[S.dep(d) for d in range(S.n_dep())] for S in nodes]
-    parts = ca.graph_substitute(outs + [d for dl in deps for d in dl], keys, X)
-    pos = len(outs)
-    res: list = []
-    for i, S in enumerate(nodes):
-        args = parts[pos:pos + len(deps[i])]
-        pos += len(deps[i])
-        piece = ca.Function(f"{f.name()}_input_{i}", ins + X[:i], args).expand()
-        a = piece(*ins, *res)
-        a = a if isinstance(a, (list, tuple)) else [a]
-        res.append(ca.solve(a[1], a[0]) if S.is_op(ca.OP_SOLVE) else S.which_function()(*a))
-    final = ca.Function(f"{f.name()}_rest", ins + X, parts[:len(outs)]).expand()
-    h = ca.Function(f.name(), ins, final(*ins, *res), f.name_in(), f.name_out())
-    # (rhs, matrix) order of the solve nodes and the cut: checked at a point
-    rng = np.random.default_rng(0)
-    pt = [rng.standard_normal(f.sparsity_in(i).shape) for i in range(f.n_in())]
-    a0, b0 = (np.concatenate([np.asarray(v).ravel() for v in fun(*pt)]) for fun in (f, h))
-    if not np.allclose(a0, b0, rtol=1e-9, atol=1e-9 * np.abs(a0).max()):
-        raise RuntimeError("cutting the graph at its linear solves changed its values")
-    return h
+class CutGraph:
+    """``f`` (MX) cut into ``SX`` pieces at the nodes whose forward derivatives are cheap in closed form:
+    the linear solves (the tangent of ``W x = b`` is a solve with the same matrix, ``W dx = db - dW x``,
+    where ``SX`` differentiates the expanded QR factorisation: on the generic transport's 10-mode solve
+    2586 operations, 17143 with three directions, 3546 with the tangents as three right-hand sides of the
+    same factorisation) and the quadratic forms of the quasi-steady loads (:data:`QUADRATIC_FORM`:
+    ``dQ_k = d rho a^T T_k a + 2 rho (T_k a) . da``, where forward AD forms ``T_k da`` for every direction).
+    The same operations, so the same values to round-off.
+
+    :attr:`function` is the ``MX`` composition (pieces as calls, the nodes at ``MX`` level);
+    :meth:`jvp` gives ``SX`` expressions of the outputs and their forward derivatives.
+    """
+
+    def __init__(self, f: ca.Function) -> None:
+        ins = [ca.MX.sym(f.name_in(i), f.sparsity_in(i)) for i in range(f.n_in())]
+        outs = f.call(ins, True)
+        g = ca.Function("g", ins, outs)
+        nodes = [g.instruction_MX(k) for k in range(g.n_instructions())
+                 if g.instruction_id(k) == ca.OP_SOLVE
+                 or (g.instruction_id(k) == ca.OP_CALL and g.instruction_MX(k).which_function().name() in _TENSORS)]
+        self.kinds = ["solve" if S.is_op(ca.OP_SOLVE) else "quadratic" for S in nodes]
+        self.tensors = [None if S.is_op(ca.OP_SOLVE) else _TENSORS[S.which_function().name()] for S in nodes]
+        keys = [S if S.is_op(ca.OP_SOLVE) else S.get_output(0) for S in nodes]  # (a call node's output)
+        X = [ca.MX.sym(f"X{i}", k.sparsity()) for i, k in enumerate(keys)]
+        deps = [[S.dep(d) for d in range(S.n_dep())] for S in nodes]
+        parts = ca.graph_substitute(outs + [d for dl in deps for d in dl], keys, X)
+        pos = len(outs)
+        self.pieces = []
+        res: list = []
+        for i, S in enumerate(nodes):
+            args = parts[pos:pos + len(deps[i])]
+            pos += len(deps[i])
+            piece = ca.Function(f"{f.name()}_input_{i}", ins + X[:i], args).expand()
+            self.pieces.append(piece)
+            a = piece(*ins, *res)
+            a = a if isinstance(a, (list, tuple)) else [a]
+            res.append(ca.solve(a[1], a[0]) if S.is_op(ca.OP_SOLVE) else S.which_function()(*a))
+        self.final = ca.Function(f"{f.name()}_rest", ins + X, parts[:len(outs)]).expand()
+        self.function = ca.Function(f.name(), ins, self.final(*ins, *res), f.name_in(), f.name_out())
+        self.n_in, self.n_out = f.n_in(), f.n_out()
+        # (rhs, matrix) order of the solve nodes and the cut: checked at a point
+        rng = np.random.default_rng(0)
+        pt = [rng.standard_normal(f.sparsity_in(i).shape) for i in range(f.n_in())]
+        a0, b0 = (np.concatenate([np.asarray(v).ravel() for v in fun(*pt)]) for fun in (f, self.function))
+        if not np.allclose(a0, b0, rtol=1e-9, atol=1e-9 * np.abs(a0).max()):
+            raise RuntimeError("cutting the graph at its linear solves changed its values")
+
+    @staticmethod
+    def _forward(fun: ca.Function, args: list, vals: list, seeds: list, n: int) -> list:
+        """Forward derivatives of ``fun`` at ``args`` (values ``vals``) in the ``n`` seed columns (SX)."""
+        d = fun.forward(n)(*args, *vals, *seeds)
+        return list(d) if isinstance(d, (list, tuple)) else [d]
+
+    def jvp(self, ins: list, seeds: list, n: int) -> tuple[list, list]:
+        """``(outputs, tangents)`` as ``SX`` of ``SX`` inputs and their ``n`` seed columns each."""
+        X, dX = [], []
+        for piece, kind, T in zip(self.pieces, self.kinds, self.tensors):
+            a = piece(*ins, *X)
+            a = list(a) if isinstance(a, (list, tuple)) else [a]
+            da = self._forward(piece, ins + X, a, seeds + dX, n)
+            if kind == "solve":
+                b, A = a
+                db, dA = da
+                x = ca.solve(A, b)
+                rhs = ca.horzcat(*[db[:, j] - ca.mtimes(dA[:, j * A.shape[1]:(j + 1) * A.shape[1]], x) for j in range(n)])
+                X.append(x)
+                dX.append(ca.solve(A, rhs))  # (the same QR: merged by CSE)
+            else:
+                av, rho = a
+                dav, drho = da
+                nz, na = T.shape[0], T.shape[1]
+                Ta = ca.reshape(ca.mtimes(ca.DM(T.reshape(-1, na)), av), na, nz).T  # (nz, na): rows T_k a
+                q = ca.mtimes(Ta, av)
+                X.append(rho * q)
+                dX.append(ca.mtimes(q, drho) + 2.0 * rho * ca.mtimes(Ta, dav))
+        y = self.final(*ins, *X)
+        y = list(y) if isinstance(y, (list, tuple)) else [y]
+        return y, self._forward(self.final, ins + X, y, seeds + dX, n)
 
 
-def projected_small_part(model: IntegralModel) -> ca.Function | None:
+def projected_small_part(model: IntegralModel) -> CutGraph | None:
     """``f(x_s, z, u) -> (x_s', etadd)`` (``z = Phi^T L``, the lag and gust loads per q at the state's speed),
-    equal to the inlined ``core_lag`` with ``L = Phi (Phi^T Phi)^-1 z``: ``SX`` pieces and the linear
-    solves and quadratic forms of the equations (:func:`_cut_graph`); None when the model's quasi-steady loads are a
-    tabulated database."""
+    equal to the inlined ``core_lag`` with ``L = Phi (Phi^T Phi)^-1 z``, as a :class:`CutGraph` (``SX``
+    pieces between the linear solves and quadratic forms); None when the model's quasi-steady loads are
+    a tabulated database."""
     built = _projected_equations(model, None, ca.MX)
     if built is None:
         return None
     xs, u, z, ex, _, _ = built
     f = ca.Function("small_part_projected", [xs, z, u], [ex["xdot"], ex["etadd"]], ["x_s", "z", "u"], ["xs_dot", "etadd"])
-    return _cut_graph(f)
+    return CutGraph(f)
 
 
-__all__ = ["ProjectedQuasiSteady", "projected_data", "projected_outputs", "projected_small_part", "vlm_quasi_steady"]
+__all__ = ["CutGraph", "ProjectedQuasiSteady", "projected_data", "projected_outputs", "projected_small_part", "vlm_quasi_steady"]

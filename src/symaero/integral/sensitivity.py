@@ -183,8 +183,7 @@ class Sensitivity:
             pts = body_points(m.surface_points(), m.cg)
             self._vortex = VortexNormalwash.of(field, n_p, pts, m.surface_normals() @ BODY_TO_GEOMETRY)
         # (SX unless the graph holds the field's MX or the projected part's linear-solve nodes)
-        sym = ca.SX if (self._proj is not None and self._proj.is_a("SXFunction")
-                        and (field is None or self._vortex is not None)) else ca.MX
+        sym = ca.MX
         xs = sym.sym("x_s", nS)
         # {Phi^T (D x_A + A0G w); Phi^T A1G wdot} per unit q at the reference speed V0: the graph
         # scales them by 1/s and 1/s^2 with s = |V_B|/V0 of the stage state (.flight_point), so the
@@ -246,6 +245,8 @@ class Sensitivity:
         (input tangents); the ``p`` seeds are the identity. Arguments ``(x_s, z_ext, u, t, p, dx_s[, dz_ext]
         [, du])``."""
         key = (seed_z, seed_u)
+        if key not in self._tangent_fns and self._proj is not None and not self._n_out[2]:
+            self._tangent_fns[key] = _Buffered(self._projected_tangent(seed_z, seed_u))
         if key not in self._tangent_fns:
             (xs, ze, u, t, p), outs = self._graph
             n_p = self.n_p
@@ -265,6 +266,31 @@ class Sensitivity:
                                                            [ca.horzcat(outs, dout)], CSE if isinstance(xs, ca.MX) else {}))
         return self._tangent_fns[key]
 
+    def _projected_tangent(self, seed_z: bool, seed_u: bool) -> ca.Function:
+        """The stage tangent of :meth:`_stage_tangent` in ``SX`` with the projected small part's cut nodes
+        differentiated in closed form (:meth:`.projected.CutGraph.jvp`; the field is outside the graph)."""
+        pm, n_p = self.pm, self.n_p
+        nS, nz, nu = pm.nS, pm.nz, self.point.model.inputs.size
+        xs, ze, u, t, p = ca.SX.sym("x_s", nS), ca.SX.sym("z_ext", 2 * nz), ca.SX.sym("u", nu), ca.SX.sym("t"), ca.SX.sym("p", n_p)
+        dxs, dze, du = ca.SX.sym("dx_s", nS, n_p), ca.SX.sym("dz_ext", 2 * nz, n_p), ca.SX.sym("du", nu, n_p)
+        ueff = u if self.K is None else u + ca.mtimes(ca.DM(self.K), xs - ca.DM(self.x0_s))
+        sr = ca.norm_2(xs[pm._vb]) / pm.V0
+        zs = ze[:nz] / sr + ze[nz:] / (sr * sr)
+        pre = ca.vertcat(zs, ueff, sr)
+        dpre = ca.jtimes(pre, ca.vertcat(xs, ze, u), ca.vertcat(dxs, dze if seed_z else ca.DM.zeros(2 * nz, n_p),
+                                                                 du if seed_u else ca.DM.zeros(nu, n_p)))
+        (xsd, etadd), (dxsd, detadd) = self._proj.jvp([xs, zs, ueff], [dxs, dpre[:nz, :], dpre[nz:nz + nu, :]], n_p)
+        outs, dout = [xsd], [dxsd]
+        if pm.nuA:
+            sl = self.point.model.layouts.structural
+            outs += [xs[sl["eta_dot"]], etadd]
+            dout += [dxs[sl["eta_dot"], :], detadd]
+        outs.append(sr)
+        dout.append(dpre[nz + nu:, :])
+        extra = ([dze] if seed_z else []) + ([du] if seed_u else [])
+        return ca.Function("stage_tangent", [xs, ze, u, t, p, dxs] + extra,
+                           [ca.horzcat(ca.vertcat(*outs), ca.vertcat(*dout))], CSE)
+
     def _core_lag(self, xs: ca.MX, u: ca.MX, L: ca.MX) -> dict:
         """The model's ``core_lag`` graph (:meth:`.IntegralModel.lag_equations`) *inlined*: the stage
         and output graphs then keep only the nodes their outputs need (a call node would evaluate all
@@ -281,7 +307,7 @@ class Sensitivity:
         loads ``L = Phi (Phi^T Phi)^-1 z``)."""
         pm, m = self.pm, self.point.model
         if self._proj is not None:
-            xdot, etadd = self._proj(xs, z, u)
+            xdot, etadd = self._proj.function(xs, z, u)
         else:
             Qz = pm.Phi @ np.linalg.inv(pm.Phi.T @ pm.Phi)
             ex = self._core_lag(xs, u, ca.mtimes(ca.DM(Qz), z))
