@@ -37,6 +37,7 @@ from typing import Any
 
 import casadi as ca
 import numpy as np
+import scipy.linalg as sla
 import scipy.sparse as sp
 
 from ..flight.loads import station_load_names
@@ -196,6 +197,36 @@ def projected_outputs(model: IntegralModel, names: list[str]) -> tuple[ca.Functi
     return ca.Function("y_projected", [xs, u, z], [y], ["x_s", "u", "zeta"], ["y"]), B
 
 
+def _lu(A: ca.SX, order: np.ndarray | None):
+    """``B -> A^-1 B`` of an ``SX`` matrix by Doolittle LU of its rows in the fixed ``order`` (a pivot order
+    of :meth:`CutGraph.set_reference`; natural order if None): ``n^3/3`` operations where ``ca.solve``
+    expands a QR factorisation (10 x 10: ~330 + 100 per right-hand side against 2586)."""
+    n = A.shape[0]
+    order = np.arange(n) if order is None else np.asarray(order)
+    M = [[A[int(i), j] for j in range(n)] for i in order]
+    L = [[None] * n for _ in range(n)]
+    for k in range(n):
+        for i in range(k + 1, n):
+            L[i][k] = M[i][k] / M[k][k]
+            for j in range(k + 1, n):
+                M[i][j] = M[i][j] - L[i][k] * M[k][j]
+
+    def solve(B: ca.SX) -> ca.SX:
+        y = [B[int(i), :] for i in order]
+        for i in range(n):
+            for k in range(i):
+                y[i] = y[i] - L[i][k] * y[k]
+        x = [None] * n
+        for i in reversed(range(n)):
+            r = y[i]
+            for j in range(i + 1, n):
+                r = r - M[i][j] * x[j]
+            x[i] = r / M[i][i]
+        return ca.vertcat(*x)
+
+    return solve
+
+
 class CutGraph:
     """``f`` (MX) cut into ``SX`` pieces at the nodes whose forward derivatives are cheap in closed form:
     the linear solves (the tangent of ``W x = b`` is a solve with the same matrix, ``W dx = db - dW x``,
@@ -243,6 +274,23 @@ class CutGraph:
         if not np.allclose(a0, b0, rtol=1e-9, atol=1e-9 * np.abs(a0).max()):
             raise RuntimeError("cutting the graph at its linear solves changed its values")
 
+    def set_reference(self, ins: list) -> None:
+        """Fix the pivot order of each solve's ``SX`` LU (:func:`_lu`) from the matrix at the numeric
+        inputs ``ins`` (a trim point: the matrices change little along a trajectory)."""
+        X: list = []
+        self.pivots = []
+        for piece, kind, T in zip(self.pieces, self.kinds, self.tensors):
+            a = piece(*ins, *X)
+            a = [np.asarray(v) for v in (a if isinstance(a, (list, tuple)) else [a])]
+            if kind == "solve":
+                P, _, _ = sla.lu(a[1])  # A = P L U: rows in the order P^T A
+                self.pivots.append(np.argmax(P, axis=0))
+                X.append(np.linalg.solve(a[1], a[0]))
+            else:
+                av, rho = a
+                Ta = (T @ av.ravel())  # (nz, na)
+                X.append(rho.item() * (Ta @ av.ravel())[:, None])
+
     @staticmethod
     def _forward(fun: ca.Function, args: list, vals: list, seeds: list, n: int) -> list:
         """Forward derivatives of ``fun`` at ``args`` (values ``vals``) in the ``n`` seed columns (SX)."""
@@ -252,6 +300,7 @@ class CutGraph:
     def jvp(self, ins: list, seeds: list, n: int) -> tuple[list, list]:
         """``(outputs, tangents)`` as ``SX`` of ``SX`` inputs and their ``n`` seed columns each."""
         X, dX = [], []
+        piv = iter(getattr(self, "pivots", []))
         for piece, kind, T in zip(self.pieces, self.kinds, self.tensors):
             a = piece(*ins, *X)
             a = list(a) if isinstance(a, (list, tuple)) else [a]
@@ -259,10 +308,11 @@ class CutGraph:
             if kind == "solve":
                 b, A = a
                 db, dA = da
-                x = ca.solve(A, b)
+                solve = _lu(A, next(piv, None))
+                x = solve(b)
                 rhs = ca.horzcat(*[db[:, j] - ca.mtimes(dA[:, j * A.shape[1]:(j + 1) * A.shape[1]], x) for j in range(n)])
                 X.append(x)
-                dX.append(ca.solve(A, rhs))  # (the same QR: merged by CSE)
+                dX.append(solve(rhs))  # (the same factors)
             else:
                 av, rho = a
                 dav, drho = da
