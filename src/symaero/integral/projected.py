@@ -177,16 +177,18 @@ def _projected_equations(model: IntegralModel, rows: np.ndarray | None, sym: typ
     return xs, u, z, ex, data, B
 
 
-def projected_outputs(model: IntegralModel, names: list[str]) -> tuple[ca.Function, np.ndarray] | None:
+def projected_outputs(model: IntegralModel, names: list[str], reference: tuple | None = None
+                      ) -> tuple[ca.Function, np.ndarray] | None:
     """``(y(x_s, u, zeta), B)``: the outputs ``names`` in ``SX`` from the lag and gust loads' coordinates
     ``zeta = B^T L`` (``B = [Phi, S_r^T]`` with the stations' rows of the named station loads); equal to
-    the model's output graph of ``L``. None for a tabulated database or an accelerometer output."""
+    the model's output graph of ``L`` (:meth:`CutGraph.values`; ``reference = (x_s, u)``: the point of
+    its solves' pivot order). None for a tabulated database or an accelerometer output."""
     ynames = list(model.outputs.names)
     stations = station_load_names(model.data.stations)
     if not all(n in ynames for n in names):
         return None
     rows = sorted({stations.index(n) for n in names if n in stations})
-    built = _projected_equations(model, np.array(rows, int))
+    built = _projected_equations(model, np.array(rows, int), ca.MX)
     if built is None:
         return None
     xs, u, z, ex, _, B = built
@@ -194,7 +196,11 @@ def projected_outputs(model: IntegralModel, names: list[str]) -> tuple[ca.Functi
     if not all(n in yn and yn.index(n) == ynames.index(n) for n in names):
         return None  # (an accelerometer output: the projection leaves them out)
     y = ca.vertcat(*[ex["y"][yn.index(n)] for n in names])
-    return ca.Function("y_projected", [xs, u, z], [y], ["x_s", "u", "zeta"], ["y"]), B
+    cut = CutGraph(ca.Function("y_projected", [xs, u, z], [y], ["x_s", "u", "zeta"], ["y"]))
+    if reference is not None:
+        cut.set_reference([reference[0], reference[1], np.zeros(B.shape[1])])
+    xs, u, z = (ca.SX.sym(k, v.shape[0]) for k, v in (("x_s", xs), ("u", u), ("zeta", z)))
+    return ca.Function("y_projected", [xs, u, z], cut.values([xs, u, z]), ["x_s", "u", "zeta"], ["y"]), B
 
 
 def _lu(A: ca.SX, order: np.ndarray | None):
@@ -265,12 +271,13 @@ class CutGraph:
             a = a if isinstance(a, (list, tuple)) else [a]
             res.append(ca.solve(a[1], a[0]) if S.is_op(ca.OP_SOLVE) else S.which_function()(*a))
         self.final = ca.Function(f"{f.name()}_rest", ins + X, parts[:len(outs)]).expand()
-        self.function = ca.Function(f.name(), ins, self.final(*ins, *res), f.name_in(), f.name_out())
+        y = self.final(*ins, *res)
+        self.function = ca.Function(f.name(), ins, list(y) if isinstance(y, (list, tuple)) else [y], f.name_in(), f.name_out())
         self.n_in, self.n_out = f.n_in(), f.n_out()
         # (rhs, matrix) order of the solve nodes and the cut: checked at a point
         rng = np.random.default_rng(0)
         pt = [rng.standard_normal(f.sparsity_in(i).shape) for i in range(f.n_in())]
-        a0, b0 = (np.concatenate([np.asarray(v).ravel() for v in fun(*pt)]) for fun in (f, self.function))
+        a0, b0 = (np.concatenate([np.asarray(v).ravel() for v in fun.call(pt)]) for fun in (f, self.function))
         if not np.allclose(a0, b0, rtol=1e-9, atol=1e-9 * np.abs(a0).max()):
             raise RuntimeError("cutting the graph at its linear solves changed its values")
 
@@ -296,6 +303,23 @@ class CutGraph:
         """Forward derivatives of ``fun`` at ``args`` (values ``vals``) in the ``n`` seed columns (SX)."""
         d = fun.forward(n)(*args, *vals, *seeds)
         return list(d) if isinstance(d, (list, tuple)) else [d]
+
+    def values(self, ins: list) -> list:
+        """The outputs as ``SX`` of ``SX`` inputs (the solves by :func:`_lu`, the quadratic forms as
+        products): a graph whose reverse derivatives are cheap too."""
+        X: list = []
+        piv = iter(getattr(self, "pivots", []))
+        for piece, kind, T in zip(self.pieces, self.kinds, self.tensors):
+            a = piece(*ins, *X)
+            a = list(a) if isinstance(a, (list, tuple)) else [a]
+            if kind == "solve":
+                X.append(_lu(a[1], next(piv, None))(a[0]))
+            else:
+                na = T.shape[1]
+                Ta = ca.reshape(ca.mtimes(ca.DM(T.reshape(-1, na)), a[0]), na, T.shape[0]).T
+                X.append(a[1] * ca.mtimes(Ta, a[0]))
+        y = self.final(*ins, *X)
+        return list(y) if isinstance(y, (list, tuple)) else [y]
 
     def jvp(self, ins: list, seeds: list, n: int) -> tuple[list, list]:
         """``(outputs, tangents)`` as ``SX`` of ``SX`` inputs and their ``n`` seed columns each."""

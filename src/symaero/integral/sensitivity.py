@@ -217,7 +217,7 @@ class Sensitivity:
         # ends); the tangent rows by one reverse sweep per output (cost independent of n_p), the
         # chain through L (and the speed ratio in it) in numpy
         # (projected: the loads' coordinates zeta = B^T L instead of L, .projected.projected_outputs)
-        po = projected_outputs(m, self.names) if PROJECTED else None
+        po = projected_outputs(m, self.names, (self.x0_s, self.u0)) if PROJECTED else None
         if po is not None:
             fy, B = po
             xo, uo, L = ca.SX.sym("x_s", nS), ca.SX.sym("u", nu), ca.SX.sym("zeta", B.shape[1])
