@@ -12,22 +12,33 @@ therefore
 the stage equations with ``W`` held fixed: exact derivatives of the discrete trajectory (not of the
 ODE). The tangent columns ride along the state as extra columns of the same blocks, so every stage
 does one small CasADi evaluation (the rigid/elastic graph with its forward derivatives in ``n_p``
-directions, the field included) and one W solve with ``1 + n_p`` right-hand sides (the same chain LU
-and Woodbury capacitance, BLAS-3). Outputs are written at the step ends (``t_n = n h``), and their
+directions; the field by a kernel with its tangents, or inside the graph) and one W solve with
+``1 + n_p`` right-hand sides (the same chain LU and Woodbury capacitance, BLAS-3). Outputs are written at the step ends (``t_n = n h``), and their
 tangents come from the output graph's jacobian rows at each step.
 
-Cost (measured on the generic transport's Model 1 encounter, ``n_p = 3``, 592 steps; ``benchmarks/
-bench_worst_case.py --tangent-ratio``): the stage graph is the model's core graph *inlined* (a call node
-evaluates all 671 outputs and their derivatives in every direction) with common-subexpression
-elimination, seeded only where tangents can be nonzero; the outputs are the selected rows of the inlined
-graph on nodal loads formed in numpy (one BLAS product over all step ends) and their tangents one reverse
-row per output chained through the loads in numpy. Forward run 1.87 -> 0.97 s, tangent run 6.53 ->
-2.86 s (ratio 3.49 -> 2.94; medians of five, load average ~2: ``tangent_ratio_before_after`` in
-``benchmarks/bench_worst_case_model1.json``).
-What is left is the forward-mode AD of the stage graph: 614 instructions forward, 2745 with three
-directions, about 0.6-0.9 forward evaluations per direction for the wake field (elementwise operations on
-the panel vectors, whose derivatives cost as much as the operations) and the rigid-body graph. A discrete
-adjoint would not pay here: one reverse sweep of the stage graph measured 1.7-2.5 forward evaluations.
+Cost (the generic transport's Model 1 encounter, ``n_p = 3``: Psi_V, gamma_V, Dz_V at (60, 0, 0), 592 steps
+of 0.01 s; ``benchmarks/bench_tangent.py``, medians of alternating runs on the shared two-core machine,
+load average 1.7-2.0 from another session's searches, ``benchmarks/bench_tangent.json``). The stage has
+three parts, each the same function as the model's graphs (round-off apart; ``tests/test_sensitivity_fast.py``):
+
+* the wake field by a compiled kernel (:mod:`symaero.flight.vortex_normalwash`): ``w_n, w_n_dot`` of the
+  line vortices at the 430 panels in closed form with their tangents sharing the partials (where forward
+  AD of the field's graph repeats each elementwise operation per direction); its generalised loads
+  ``Phi^T A0G w, Phi^T A1G wdot`` join ``z_ext`` in numpy;
+* the small part in generalised coordinates (:mod:`.projected`): the model's own equations with the
+  nodal-space constants projected on ``Phi`` (no 900- or 1326-vectors; the quasi-steady surface loads as
+  quadratic forms), cut at its linear solves and quadratic forms, whose tangents are formed in closed form
+  (``W dx = db - dW x`` with the same LU; ``dQ = d rho a^T T a + 2 rho (T a) . da``) in one ``SX`` function;
+* the outputs the same way, from the loads' coordinates ``B^T L`` (``B = [Phi, S_r^T]`` with the
+  monitor-station rows of the outputs).
+
+Model 1: forward run 1.03 -> 0.39 s, tangent run 3.57 -> 0.65 s, ratio 3.3 -> 1.67 (goal ``1 + 0.3 n_p = 1.9``;
+the same runs on the inlined graphs, ``PROJECTED = False``, in the same benchmark); Model 4 (441 lag states):
+2.2 -> 1.47 s, 5.6 -> 2.7 s, ratio 2.5 -> 1.83. Per stage (process time, Model 1, quieter moments): kernel
+29 us forward / 66-70 us with tangents, small part 13 / 31 us, the rest (the step's numpy and Python, the W
+solve with ``1 + n_p`` columns, the outputs at the end) ~55 / ~90 us; ratios 1.8-2.0 then. A model with a
+tabulated quasi-steady database (no quadratic form) or a field that is not a sum of line vortices
+keeps the inlined graphs for that part.
 
 Parameters enter in two ways:
 
@@ -59,8 +70,8 @@ from .partitioned import PartitionedModel
 from .projected import projected_outputs, projected_small_part
 from .simulate import ROS34PW2, _check, w_step
 
-#: the fast stage (projected small part, compiled vortex kernel); False: the inlined graphs of the
-#: model (the reference of ``tests/test_sensitivity_fast.py``)
+#: the fast stage (projected small part and outputs, compiled vortex kernel); False: the inlined graphs
+#: of the model (the reference of ``tests/test_sensitivity_fast.py`` and ``benchmarks/bench_tangent.py``)
 PROJECTED = True
 
 
