@@ -14,6 +14,8 @@ import numpy as np
 
 #: profile codes of :func:`panel_normalwash_tangent`
 LAMB_OSEEN, BURNHAM_HALLOCK = 0, 1
+#: beyond this ``y = x0 r^2/r_p^2`` the core's ``exp(-y)`` is below 1e-304 (1 - exp(-y) = 1 exactly)
+_FAR = 700.0
 #: partials kept per vortex and panel (rows of the work array)
 _NS = 17
 
@@ -30,8 +32,12 @@ def _profile(kind, x0, lim, x):  # pragma: no cover - compiled
         g1 = -0.5 + y / 3.0 - y * y / 8.0
         g2 = 1.0 / 3.0 - y / 4.0
     else:
-        ey = np.exp(-y)
-        g = -np.expm1(-y) / y
+        if y > _FAR:  # exp(-y) < 1e-304: zero (its subnormal values would cost ~100 cycles an operation)
+            ey = 0.0
+            g = 1.0 / y
+        else:
+            ey = np.exp(-y)
+            g = -np.expm1(-y) / y
         g1 = (ey - g) / y  # from y g = 1 - exp(-y)
         g2 = (-ey - 2.0 * g1) / y
     return x0 * g, x0 * x0 * g1, x0 * x0 * x0 * g2

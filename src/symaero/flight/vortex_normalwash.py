@@ -142,7 +142,7 @@ class VortexNormalwash:
         self._eval()
         R, dR, prm, dprm = self._out
         nv = self.nv
-        if nd:  # (views of the column-major results: the kernel reads any layout)
+        if nd:
             dRk = dR.reshape(3, 3, nd, order="F")
             dP = dprm.reshape(9, nv, nd, order="F")
             drG, dV, dom = d_state[0], d_state[2], d_state[3]
@@ -150,8 +150,9 @@ class VortexNormalwash:
             dRk, dP, drG, dV, dom = self._none
         wn = np.empty((1 + nd, self.nw))
         wnd = np.empty((1 + nd, self.nw))
-        self._kernel(self.pB, self.nB, r_G, V_B, omega_B, R, dRk, drG, dV, dom, prm, dP, self.kinds,
-                     LAMB_OSEEN_X0, _SERIES_LIMIT, wn, wnd)
+        c = np.ascontiguousarray  # (one layout of every argument: one compiled specialisation)
+        self._kernel(self.pB, self.nB, c(r_G), c(V_B), c(omega_B), c(R), c(dRk), c(drG), c(dV), c(dom), c(prm), c(dP),
+                     self.kinds, LAMB_OSEEN_X0, _SERIES_LIMIT, wn, wnd)
         return wn.T, wnd.T
 
 
