@@ -45,17 +45,16 @@ def _profile(kind, x0, lim, x):  # pragma: no cover - compiled
 
 @nb.njit(cache=True, error_model="numpy")
 def panel_normalwash_tangent(pB, nB, rG, VB, om, R, dR, drG, dVB, dom, prm, dprm, kind, x0, lim,
-                             wn, wnd):  # pragma: no cover - compiled
+                             wn, wnd, K, U, S, dK):  # pragma: no cover - compiled
     """``w_n, w_n_dot`` at the panels (``pB``, ``nB`` (3, nw) body axes, rows x, y, z) of the vortices ``prm``
     (9, nv): ``(Gamma, r_p, dr_p/dt, point (3), axis (3))``, and their tangents in ``nd`` directions
     (``dR`` (3, 3, nd), ``drG, dVB, dom`` (3, nd), ``dprm`` (9, nv, nd)): ``wn, wnd`` (1 + nd, nw), the
-    values in row 0, the tangents in the others."""
+    values in row 0, the tangents in the others. ``K`` (12, nw), ``U`` (6, nw), ``S`` (nv, 17, nw), ``dK``
+    (12, nw): work arrays (kept by the caller: the same memory at every stage)."""
     nw = pB.shape[1]
     nv = prm.shape[1]
     nd = dR.shape[2]
-    K = np.empty((12, nw))  # E (r_E), D (r_E_dot), N (T^T n), M (T^T (omega x n)); then v_E, v_E_dot
-    U = np.empty((6, nw))
-    S = np.empty((nv, _NS, nw))
+    # K: E (r_E), D (r_E_dot), N (T^T n), M (T^T (omega x n)); U: v_E, v_E_dot; S: the vortices' partials
     inv2pi = 1.0 / (2.0 * np.pi)
     for i in range(nw):
         px, py, pz = pB[0, i], pB[1, i], pB[2, i]
@@ -116,7 +115,6 @@ def panel_normalwash_tangent(pB, nB, rG, VB, om, R, dR, drG, dVB, dom, prm, dprm
         on = wn[1 + j]
         ond = wnd[1 + j]
         # the frame's tangents (dE, dD, dN, dM), then v_E and v_E_dot's, panel-wise
-        dK = np.empty((12, nw))
         for i in range(nw):
             px, py, pz = pB[0, i], pB[1, i], pB[2, i]
             nx, ny, nz = nB[0, i], nB[1, i], nB[2, i]

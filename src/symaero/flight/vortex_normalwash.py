@@ -84,6 +84,8 @@ class VortexNormalwash:
         self.nw = self.pB.shape[1]
         self.nv = kinds.size
         self._kernel = _kernels().panel_normalwash_tangent
+        nw = self.nw
+        self._work = (np.empty((12, nw)), np.empty((6, nw)), np.empty((self.nv, _kernels()._NS, nw)), np.empty((12, nw)))
         self._none = (np.zeros((3, 3, 0)), np.zeros((9, self.nv, 0)), np.zeros((3, 0)), np.zeros((3, 0)), np.zeros((3, 0)))
         # zero-copy evaluation of the shared function (a call with numpy arguments costs ~50 us)
         self._in = [np.zeros(shared.size_in(i), order="F") for i in range(shared.n_in())]
@@ -152,7 +154,7 @@ class VortexNormalwash:
         wnd = np.empty((1 + nd, self.nw))
         c = np.ascontiguousarray  # (one layout of every argument: one compiled specialisation)
         self._kernel(self.pB, self.nB, c(r_G), c(V_B), c(omega_B), c(R), c(dRk), c(drG), c(dV), c(dom), c(prm), c(dP),
-                     self.kinds, LAMB_OSEEN_X0, _SERIES_LIMIT, wn, wnd)
+                     self.kinds, LAMB_OSEEN_X0, _SERIES_LIMIT, wn, wnd, *self._work)
         return wn.T, wnd.T
 
 
