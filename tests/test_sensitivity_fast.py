@@ -144,3 +144,23 @@ def test_fast_encounter_run_equals_the_inlined_graphs(rigid, monkeypatch):
     assert np.all(np.abs(r.y - q.y).max(axis=0) < 1e-10 * np.abs(q.y).max(axis=0))
     assert np.all(np.abs(r.dy - q.dy).max(axis=(0, 1)) < 1e-10 * np.abs(q.dy).max(axis=(0, 1)))
     assert np.abs(r.states[3] - q.states[3]).max() < 1e-10 * np.abs(q.states[3]).max()  # the panel gusts
+
+
+def test_other_fields_and_accelerometer_outputs_keep_the_graphs(rigid, monkeypatch):
+    # a field the kernel does not know (a 1-cos gust whose gradient is the parameter) stays in the stage
+    # graph around the projected small part; an accelerometer output (not a projection of the nodal
+    # loads) keeps the model's output graph; both equal the inlined graphs, and the tangents equal
+    # central differences (steps: the gust is C1 in H, truncation ~(st/H)^2 ~ 1e-9)
+    names = ["wing_y2p79_My", "n_z_cockpit"]
+    field = lambda p: OneMinusCosineGust(4.0, 20.0 + p[0], start=-40.0)  # noqa: E731
+    p = np.array([5.0])
+    fast = Sensitivity(rigid, 1, names, field=field)
+    assert fast._vortex is None and fast._proj is not None and fast._LD is None and fast._LA0G.shape[0] == fast.pm.A0G.shape[0]
+    r = fast.run(p, 0.8, 0.01)
+    monkeypatch.setattr(sensitivity_module, "PROJECTED", False)
+    q = Sensitivity(rigid, 1, names, field=field).run(p, 0.8, 0.01)
+    assert np.all(np.abs(r.y - q.y).max(axis=0) < 1e-10 * np.abs(q.y).max(axis=0))
+    assert np.all(np.abs(r.dy - q.dy).max(axis=(0, 1)) < 1e-10 * np.abs(q.dy).max(axis=(0, 1)))
+    st = 1e-3
+    fd = (fast.run(p + st, 0.8, 0.01, tangent=False).y - fast.run(p - st, 0.8, 0.01, tangent=False).y) / (2 * st)
+    assert np.all(np.abs(fd - r.dy[:, :, 0]).max(axis=0) < 1e-6 * np.abs(r.dy[:, :, 0]).max(axis=0))

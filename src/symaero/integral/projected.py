@@ -274,16 +274,15 @@ class CutGraph:
         y = self.final(*ins, *res)
         self.function = ca.Function(f.name(), ins, list(y) if isinstance(y, (list, tuple)) else [y], f.name_in(), f.name_out())
         self.n_in, self.n_out = f.n_in(), f.n_out()
-        # (rhs, matrix) order of the solve nodes and the cut: checked at a point
-        rng = np.random.default_rng(0)
-        pt = [rng.standard_normal(f.sparsity_in(i).shape) for i in range(f.n_in())]
-        a0, b0 = (np.concatenate([np.asarray(v).ravel() for v in fun.call(pt)]) for fun in (f, self.function))
-        if not np.allclose(a0, b0, rtol=1e-9, atol=1e-9 * np.abs(a0).max()):
-            raise RuntimeError("cutting the graph at its linear solves changed its values")
+        self.original = f
 
     def set_reference(self, ins: list) -> None:
         """Fix the pivot order of each solve's ``SX`` LU (:func:`_lu`) from the matrix at the numeric
-        inputs ``ins`` (a trim point: the matrices change little along a trajectory)."""
+        inputs ``ins`` (a trim point: the matrices change little along a trajectory); the cut graph is
+        checked against the original there."""
+        a0, b0 = (np.concatenate([np.asarray(v).ravel() for v in fun.call(ins)]) for fun in (self.original, self.function))
+        if not np.allclose(a0, b0, rtol=1e-9, atol=1e-12 * max(np.abs(a0).max(), 1.0)):
+            raise RuntimeError("cutting the graph at its linear solves and quadratic forms changed its values")
         X: list = []
         self.pivots = []
         for piece, kind, T in zip(self.pieces, self.kinds, self.tensors):

@@ -189,7 +189,7 @@ class Sensitivity:
         # the small part in generalised coordinates (all scalars, .projected), else the inlined core graph
         self._proj = projected_small_part(m) if PROJECTED else None
         if self._proj is not None:  # (the pivot order of its SX solves: at the trim point)
-            self._proj.set_reference([self.x0_s, np.zeros(nz), self.u0 if self.K is None else self.u0])
+            self._proj.set_reference([self.x0_s, np.zeros(nz), self.u0])
         # a line-vortex field by the compiled kernel (.vortex_normalwash), else inside the graph
         self._vortex = None
         if field is not None and PROJECTED:
