@@ -5,7 +5,7 @@
 wake-encounter Sensitivity of the worst-case search (``n_p = 3``: Psi_V, gamma_V, Dz_V at (60, 0, 0),
 d_V 250 m, 0.01 s steps, one output ``wing_y2p79_My``): ``--runs`` alternating forward
 (``tangent=False``) and tangent runs, medians of their wall times and per step, their ratio (the issue's
-goal is ``1 + 0.3 n_p = 1.9``), and the same with the model's inlined graphs (``sensitivity.PROJECTED =
+goal is ``1 + 0.3 n_p = 1.9``; also the ratio of the process times, less sensitive to a busy machine), and the same with the model's inlined graphs (``sensitivity.PROJECTED =
 False``: the stage before the projected small part and the vortex kernel) unless ``--no-reference``; the
 fast run's outputs and tangents against the reference's (max relative differences). Every timing
 carries ``os.getloadavg()`` (the machine is shared). Default output ``benchmarks/bench_tangent.json``.
@@ -17,6 +17,7 @@ import argparse
 import json
 import os
 import sys
+import time
 from pathlib import Path
 
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
@@ -50,23 +51,29 @@ def timed(point, fast: bool, T: float, runs: int) -> tuple[dict, object, object]
         sens = Sensitivity(point, len(NAMES), [OUTPUT], field=encounter_field(WakeEncounter(d_V=250.0), 0.0, NAMES))
         rf = sens.run(P, T, WAKE_VORTEX_STEP, tangent=False)
         rt = sens.run(P, T, WAKE_VORTEX_STEP, tangent=True)
-        fw, tw, loads = [], [], []
+        fw, tw, fc, tc, loads = [], [], [], [], []
         for _ in range(runs):
+            c0 = time.process_time()
             fw.append(sens.run(P, T, WAKE_VORTEX_STEP, tangent=False).wall)
+            c1 = time.process_time()
             tw.append(sens.run(P, T, WAKE_VORTEX_STEP, tangent=True).wall)
+            c2 = time.process_time()
+            fc.append(c1 - c0)
+            tc.append(c2 - c1)
             loads.append(os.getloadavg()[0])
     finally:
         sensitivity_module.PROJECTED = True
     steps = rf.t.size - 1
     f, t = float(np.median(fw)), float(np.median(tw))
     return ({"forward_seconds": f, "tangent_seconds": t, "ratio": t / f, "forward_ms_per_step": 1e3 * f / steps,
-             "tangent_ms_per_step": 1e3 * t / steps, "forward_runs": fw, "tangent_runs": tw, "loadavg": loads}, rf, rt)
+             "tangent_ms_per_step": 1e3 * t / steps, "forward_runs": fw, "tangent_runs": tw,
+             "ratio_process_time": float(np.median(tc) / np.median(fc)), "loadavg": loads}, rf, rt)
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--models", default="1,4")
-    ap.add_argument("--runs", type=int, default=3)
+    ap.add_argument("--runs", type=int, default=5)
     ap.add_argument("--no-reference", action="store_true")
     ap.add_argument("--out", default=str(Path(__file__).with_name("bench_tangent.json")))
     args = ap.parse_args()

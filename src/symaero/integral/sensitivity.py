@@ -503,17 +503,18 @@ class Sensitivity:
             gD = (JL.reshape(nt * nK, -1) @ self._LD).reshape(nt, nK, nA) / sv[:, None, None]
             dY += np.einsum("tka,tap->tkp", gD, XA[:, :, 1:])
         if self._w_tangents:
-            dW = np.zeros((nt, 2 * nw, n_p))
+            dWs = []  # the panel gusts' tangents: of the inputs, of the field (views, not summed first)
             if inp.dw is not None:
                 if not self.gust_tangents:
                     raise ValueError("the inputs give gust tangents: build the Sensitivity with gust_tangents=True")
-                dW += inp.dw.reshape(nsteps + 1, s, 2 * nw, n_p)[:nt, 0]
+                dWs.append(inp.dw.reshape(nsteps + 1, s, 2 * nw, n_p)[:nt, 0])
             if WF is not None:
-                dW += WF[:, :, 1:]
+                dWs.append(WF[:, :, 1:])
             JLf = JL.reshape(nt * nK, -1)
             g0 = (JLf @ self._LA0G).reshape(nt, nK, nw) / sv[:, None, None]
             g1 = (JLf @ self._LA1G).reshape(nt, nK, nw) / sv[:, None, None] ** 2
-            dY += np.einsum("tkw,twp->tkp", g0, dW[:, :nw]) + np.einsum("tkw,twp->tkp", g1, dW[:, nw:])
+            for dW in dWs:
+                dY += np.einsum("tkw,twp->tkp", g0, dW[:, :nw]) + np.einsum("tkw,twp->tkp", g1, dW[:, nw:])
         return SensitivityResult(tout, Y, dY, self.names, time.perf_counter() - t0, states)
 
 
