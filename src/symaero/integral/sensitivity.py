@@ -18,7 +18,7 @@ tangents come from the output graph's jacobian rows at each step.
 
 Cost (the generic transport's Model 1 encounter, ``n_p = 3``: Psi_V, gamma_V, Dz_V at (60, 0, 0), 592 steps
 of 0.01 s; ``benchmarks/bench_tangent.py``, medians of alternating runs on the shared two-core machine,
-load average 1.7-2.0 from another session's searches, ``benchmarks/bench_tangent.json``). The stage has
+load average 1.5-2.0 from another session's searches, ``benchmarks/bench_tangent.json``). The stage has
 three parts, each the same function as the model's graphs (round-off apart; ``tests/test_sensitivity_fast.py``):
 
 * the wake field by a compiled kernel (:mod:`symaero.flight.vortex_normalwash`): ``w_n, w_n_dot`` of the
@@ -32,13 +32,19 @@ three parts, each the same function as the model's graphs (round-off apart; ``te
 * the outputs the same way, from the loads' coordinates ``B^T L`` (``B = [Phi, S_r^T]`` with the
   monitor-station rows of the outputs).
 
-Model 1: forward run 1.03 -> 0.39 s, tangent run 3.57 -> 0.65 s, ratio 3.3 -> 1.67 (goal ``1 + 0.3 n_p = 1.9``;
-the same runs on the inlined graphs, ``PROJECTED = False``, in the same benchmark); Model 4 (441 lag states):
-2.2 -> 1.47 s, 5.6 -> 2.7 s, ratio 2.5 -> 1.83. Per stage (process time, Model 1, quieter moments): kernel
-29 us forward / 66-70 us with tangents, small part 13 / 31 us, the rest (the step's numpy and Python, the W
-solve with ``1 + n_p`` columns, the outputs at the end) ~55 / ~90 us; ratios 1.8-2.0 then. A model with a
-tabulated quasi-steady database (no quadratic form) or a field that is not a sum of line vortices
-keeps the inlined graphs for that part.
+Model 1 (``benchmarks/bench_tangent.json``, five alternating runs at load 1.5-1.9): forward run
+1.07 -> 0.22 s, tangent run 3.10 -> 0.45 s, ratio 2.91 -> 2.00 (1.97 in process time; 1.67 in an earlier
+run at load 1.7; the goal ``1 + 0.3 n_p`` is 1.9); the references are the same runs on the inlined graphs
+(``PROJECTED = False``). Model 4 (441 lag states): 2.40 -> 1.40 s, 5.80 -> 2.51 s, ratio 2.42 -> 1.79.
+Per stage on Model 1 (process time, four stages a step): the kernel 24-31 us forward / 62-71 us with
+three tangents, the small part 12-17 / 30-38 us (``SX``: 9824 operations with tangents, of which the
+10 x 10 quasi-flexible solve's LU and its four right-hand sides ~1700), the W solve 3-4 / 4-6 us, and
+the step's numpy and Python (stage sums, ``z`` and the field's loads, the check) with the outputs at
+the end ~50 / ~75 us: 90-97 against 175-188 us. The tangents proper are 0.4-0.5 forward evaluations
+per direction in the kernel and the small part; the rest of the gap is numpy work on ``1 + n_p``
+columns and the output jacobian at the step ends (10924 operations per step end against 5250). A model
+with a tabulated quasi-steady database (no quadratic form) or a field that is not a sum of line
+vortices keeps the inlined graphs for that part.
 
 Parameters enter in two ways:
 
