@@ -18,15 +18,18 @@ columns), :func:`.equations.equations` is *the same function* with every constan
   form ``Q_k = rho a^T T_k a``, ``T_k = sum_c G_a^T diag(W_c,k) B_c`` (``W`` the projected transfer with
   the moment arms folded in); the body-panel terms are the same products of few columns.
 
-The result has no nodal or panel vector at all: a few thousand scalar operations, built as a CasADi
-``SX`` graph (no per-instruction overhead of ``MX``), whose forward derivatives in a few directions
-share their partials. It equals the inlined ``core_lag`` graph to round-off (the sums are
-reassociated: ``tests/test_sensitivity_fast.py``). The outputs ``y`` (monitor-station loads) need the
-nodal loads and stay with the model's own graph.
+The result has no nodal or panel vector at all: a few thousand scalar operations. It is built on ``MX``
+symbols and cut (:class:`CutGraph`) into ``SX`` pieces (no per-instruction overhead of ``MX``) between
+its linear solves and quadratic forms, whose forward derivatives are then formed in closed form
+(:meth:`CutGraph.jvp`: the solves' tangents as further right-hand sides of one LU, the quadratic forms'
+from ``T_k a``). The outputs at the monitor stations are projections of the nodal loads too
+(``S_r L_g``): with the station rows in the basis, ``B = [Phi, S_r^T]``, they come from the same
+function (:func:`projected_outputs`). All of it equals the model's inlined graphs to round-off (the sums
+are reassociated: ``tests/test_sensitivity_fast.py``).
 
 Only models whose quasi-steady data are the VLM's unit solutions have the quadratic form; a model
 loaded from the build cache keeps no VLM data (``qs = None``), so they are recomputed once per model
-(the steady VLM of the lattice, ~1.5 s on the generic transport) and kept with the model object.
+object (the steady VLM of the lattice: 1.7-1.8 s on the generic transport) and kept with it.
 """
 
 from __future__ import annotations
@@ -115,21 +118,15 @@ class ProjectedQuasiSteady:
         na = T.shape[1]
         a = ca.vertcat(V_geom, omega_geom, ca.norm_2(V_geom) * controls) if self.qs.gamma_ctrl.shape[1] else \
             ca.vertcat(V_geom, omega_geom)
-        # a^T T_k a = sum_{i <= j} (2 - delta_ij) T_k,ij a_i a_j: one product with the monomials (its
-        # forward derivative is then one product per direction, not two)
-        if isinstance(a, ca.MX):  # a call node (kept as MX products by CutGraph)
-            if key not in self._mx:
-                am, rm = ca.MX.sym("a", na), ca.MX.sym("rho")
-                Ta = ca.mtimes(ca.DM(T.reshape(-1, na)), am)  # (nz na): T_k a, then a^T T_k a
-                name = f"{QUADRATIC_FORM}_{len(_TENSORS)}"
-                self._mx[key] = ca.Function(name, [am, rm], [rm * ca.mtimes(ca.reshape(Ta, na, T.shape[0]).T, am)])
-                _TENSORS[name] = T
-            out = self._mx[key](a, rho)
-        else:
-            iu, ju = np.triu_indices(na)
-            Tm = T[:, iu, ju] * np.where(iu == ju, 1.0, 2.0)[None, :]
-            mono = ca.vertcat(*[a[i] * a[j] for i, j in zip(iu, ju)])
-            out = rho * ca.mtimes(ca.DM(Tm), mono)
+        if not isinstance(a, ca.MX):
+            raise TypeError("the projected equations are built on MX symbols (CutGraph cuts them)")
+        if key not in self._mx:  # one call node per form: CutGraph keeps it between its SX pieces
+            am, rm = ca.MX.sym("a", na), ca.MX.sym("rho")
+            Ta = ca.mtimes(ca.DM(T.reshape(-1, na)), am)  # (nz na): T_k a, then a^T T_k a
+            name = f"{QUADRATIC_FORM}_{len(_TENSORS)}"
+            self._mx[key] = ca.Function(name, [am, rm], [rm * ca.mtimes(ca.reshape(Ta, na, T.shape[0]).T, am)])
+            _TENSORS[name] = T
+        out = self._mx[key](a, rho)
         if self.qs.lattice.n_bodies:
             out = out + self.qs.nodal_loads(V_geom, omega_geom, controls, rho, GTb)
         return out
@@ -163,7 +160,8 @@ def projected_data(model: IntegralModel, qs: QuasiSteadyAero, rows: np.ndarray |
         thrust_nodal=BT @ np.asarray(d.thrust_nodal), drag_nodal=BT @ np.asarray(d.drag_nodal)), B
 
 
-def _projected_equations(model: IntegralModel, rows: np.ndarray | None, sym: type = ca.SX):
+def _projected_equations(model: IntegralModel, rows: np.ndarray | None, sym: type = ca.MX):
+    """Symbols ``(x_s, u, zeta)``, the projected equations on them, the data and the basis ``B``."""
     qs = vlm_quasi_steady(model)
     if qs is None:
         return None
