@@ -32,10 +32,12 @@ three parts, each the same function as the model's graphs (round-off apart; ``te
 * the outputs the same way, from the loads' coordinates ``B^T L`` (``B = [Phi, S_r^T]`` with the
   monitor-station rows of the outputs).
 
-Model 1 (``benchmarks/bench_tangent.json``, five alternating runs at load 1.5-1.9): forward run
-1.07 -> 0.22 s, tangent run 3.10 -> 0.45 s, ratio 2.91 -> 2.00 (1.97 in process time; 1.67 in an earlier
-run at load 1.7; the goal ``1 + 0.3 n_p`` is 1.9); the references are the same runs on the inlined graphs
-(``PROJECTED = False``). Model 4 (441 lag states): 2.40 -> 1.40 s, 5.80 -> 2.51 s, ratio 2.42 -> 1.79.
+Model 1 (``benchmarks/bench_tangent.json``, five alternating runs at load 1.4-1.6): forward run
+1.24 -> 0.24 s, tangent run 3.37 -> 0.44 s, ratio 2.71 -> 1.84 (1.86 in process time; the goal
+``1 + 0.3 n_p`` is 1.9; two earlier runs of the benchmark on the same code but for the last touches gave
+1.67 and 2.00 at loads 1.7 and 1.5: the machine's noise is about +-0.15); the references are the same runs
+on the inlined graphs (``PROJECTED = False``). Model 4 (441 lag states): 2.12 -> 1.16 s, 4.99 -> 2.05 s,
+ratio 2.35 -> 1.76.
 Per stage on Model 1 (process time, four stages a step): the kernel 24-31 us forward / 62-71 us with
 three tangents, the small part 12-17 / 30-38 us (``SX``: 9824 operations with tangents, of which the
 10 x 10 quasi-flexible solve's LU and its four right-hand sides ~1700), the W solve 3-4 / 4-6 us, and
