@@ -1,12 +1,13 @@
 """Cost of one gradient in units of one simulation: tangent-linear ROS34PW2 runs against forward runs.
 
-``python benchmarks/bench_tangent.py [--models 1,4] [--runs 3] [--no-reference] [--out FILE.json]`` (sets
+``python benchmarks/bench_tangent.py [--models 1,4] [--runs 5] [--no-reference] [--out FILE.json]`` (sets
 ``OPENBLAS_NUM_THREADS=1``). For each incremental model of the generic transport (cached build), the
 wake-encounter Sensitivity of the worst-case search (``n_p = 3``: Psi_V, gamma_V, Dz_V at (60, 0, 0),
 d_V 250 m, 0.01 s steps, one output ``wing_y2p79_My``): ``--runs`` alternating forward
 (``tangent=False``) and tangent runs, medians of their wall times and per step, their ratio (the issue's
-goal is ``1 + 0.3 n_p = 1.9``; also the ratio of the process times, less sensitive to a busy machine), and the same with the model's inlined graphs (``sensitivity.PROJECTED =
-False``: the stage before the projected small part and the vortex kernel) unless ``--no-reference``; the
+goal is ``1 + 0.3 n_p = 1.9``; also the ratio of the process times, less sensitive to a busy machine),
+and the same with the model's inlined graphs (``sensitivity.PROJECTED = False``: the stage before the
+projected small part and the vortex kernel) unless ``--no-reference``; the
 fast run's outputs and tangents against the reference's (max relative differences). Every timing
 carries ``os.getloadavg()`` (the machine is shared). Default output ``benchmarks/bench_tangent.json``.
 """
@@ -98,7 +99,8 @@ def main() -> None:
                 "y_forward": float(np.abs(rf.y - qf.y).max() / np.abs(qf.y).max()),
                 "y_tangent_run": float(np.abs(rt.y - qt.y).max() / np.abs(qt.y).max()),
                 "dy": float((np.abs(rt.dy - qt.dy).max(axis=(0, 1)) / np.abs(qt.dy).max(axis=(0, 1))).max())}
-            say(f"Model {number} reference: forward {ref['forward_seconds']:.3f} s, tangent {ref['tangent_seconds']:.3f} s, "
+            say(f"Model {number} reference: forward {ref['forward_seconds']:.3f} s, "
+                f"tangent {ref['tangent_seconds']:.3f} s, "
                 f"ratio {ref['ratio']:.2f}; differences {entry['max_rel_difference']}")
         out["models"][str(number)] = entry
         write_text_atomic(args.out, json.dumps(out, indent=1) + "\n")

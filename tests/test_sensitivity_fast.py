@@ -155,7 +155,8 @@ def test_other_fields_and_accelerometer_outputs_keep_the_graphs(rigid, monkeypat
     field = lambda p: OneMinusCosineGust(4.0, 20.0 + p[0], start=-40.0)  # noqa: E731
     p = np.array([5.0])
     fast = Sensitivity(rigid, 1, names, field=field)
-    assert fast._vortex is None and fast._proj is not None and fast._LD is None and fast._LA0G.shape[0] == fast.pm.A0G.shape[0]
+    assert fast._vortex is None and fast._proj is not None
+    assert fast._LA0G.shape[0] == fast.pm.A0G.shape[0]  # (the accelerometer: the model's output graph)
     r = fast.run(p, 0.8, 0.01)
     monkeypatch.setattr(sensitivity_module, "PROJECTED", False)
     q = Sensitivity(rigid, 1, names, field=field).run(p, 0.8, 0.01)

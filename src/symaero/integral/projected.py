@@ -149,7 +149,8 @@ def projected_data(model: IntegralModel, qs: QuasiSteadyAero, rows: np.ndarray |
     nb = B.shape[1]
     I = np.eye(nb)
     BT = B.T
-    rf = dataclasses.replace(d.rfa, A0=BT @ np.asarray(d.rfa.A0), A1=BT @ np.asarray(d.rfa.A1), A2=BT @ np.asarray(d.rfa.A2))
+    rf = dataclasses.replace(d.rfa, A0=BT @ np.asarray(d.rfa.A0), A1=BT @ np.asarray(d.rfa.A1),
+                             A2=BT @ np.asarray(d.rfa.A2))
     M = np.zeros((nb, nb))
     M[:, :nz] = BT @ (d.M_gg @ Phi)  # (M_gg Phi_R, M_gg Phi_E are the only products with M_gg)
     Sp = np.zeros((S.shape[0], nb))
@@ -270,7 +271,8 @@ class CutGraph:
             res.append(ca.solve(a[1], a[0]) if S.is_op(ca.OP_SOLVE) else S.which_function()(*a))
         self.final = ca.Function(f"{f.name()}_rest", ins + X, parts[:len(outs)]).expand()
         y = self.final(*ins, *res)
-        self.function = ca.Function(f.name(), ins, list(y) if isinstance(y, (list, tuple)) else [y], f.name_in(), f.name_out())
+        y = list(y) if isinstance(y, (list, tuple)) else [y]
+        self.function = ca.Function(f.name(), ins, y, f.name_in(), f.name_out())
         self.n_in, self.n_out = f.n_in(), f.n_out()
         self.original = f
 
@@ -360,4 +362,5 @@ def projected_small_part(model: IntegralModel) -> CutGraph | None:
     return CutGraph(f)
 
 
-__all__ = ["CutGraph", "ProjectedQuasiSteady", "projected_data", "projected_outputs", "projected_small_part", "vlm_quasi_steady"]
+__all__ = ["CutGraph", "ProjectedQuasiSteady", "projected_data", "projected_outputs", "projected_small_part",
+           "vlm_quasi_steady"]

@@ -13,8 +13,8 @@ the stage equations with ``W`` held fixed: exact derivatives of the discrete tra
 ODE). The tangent columns ride along the state as extra columns of the same blocks, so every stage
 does one small CasADi evaluation (the rigid/elastic graph with its forward derivatives in ``n_p``
 directions; the field by a kernel with its tangents, or inside the graph) and one W solve with
-``1 + n_p`` right-hand sides (the same chain LU and Woodbury capacitance, BLAS-3). Outputs are written at the step ends (``t_n = n h``), and their
-tangents come from the output graph's jacobian rows at each step.
+``1 + n_p`` right-hand sides (the same chain LU and Woodbury capacitance, BLAS-3). Outputs are written at
+the step ends (``t_n = n h``), and their tangents come from the output graph's jacobian rows at each step.
 
 Cost (the generic transport's Model 1 encounter, ``n_p = 3``: Psi_V, gamma_V, Dz_V at (60, 0, 0), 592 steps
 of 0.01 s; ``benchmarks/bench_tangent.py``, medians of alternating runs on the shared two-core machine,
@@ -292,7 +292,8 @@ class Sensitivity:
         differentiated in closed form (:meth:`.projected.CutGraph.jvp`; the field is outside the graph)."""
         pm, n_p = self.pm, self.n_p
         nS, nz, nu = pm.nS, pm.nz, self.point.model.inputs.size
-        xs, ze, u, t, p = ca.SX.sym("x_s", nS), ca.SX.sym("z_ext", 2 * nz), ca.SX.sym("u", nu), ca.SX.sym("t"), ca.SX.sym("p", n_p)
+        xs, ze, u = ca.SX.sym("x_s", nS), ca.SX.sym("z_ext", 2 * nz), ca.SX.sym("u", nu)
+        t, p = ca.SX.sym("t"), ca.SX.sym("p", n_p)
         dxs, dze, du = ca.SX.sym("dx_s", nS, n_p), ca.SX.sym("dz_ext", 2 * nz, n_p), ca.SX.sym("du", nu, n_p)
         ueff = u if self.K is None else u + ca.mtimes(ca.DM(self.K), xs - ca.DM(self.x0_s))
         sr = ca.norm_2(xs[pm._vb]) / pm.V0
