@@ -12,22 +12,41 @@ therefore
 the stage equations with ``W`` held fixed: exact derivatives of the discrete trajectory (not of the
 ODE). The tangent columns ride along the state as extra columns of the same blocks, so every stage
 does one small CasADi evaluation (the rigid/elastic graph with its forward derivatives in ``n_p``
-directions, the field included) and one W solve with ``1 + n_p`` right-hand sides (the same chain LU
-and Woodbury capacitance, BLAS-3). Outputs are written at the step ends (``t_n = n h``), and their
-tangents come from the output graph's jacobian rows at each step.
+directions; the field by a kernel with its tangents, or inside the graph) and one W solve with
+``1 + n_p`` right-hand sides (the same chain LU and Woodbury capacitance, BLAS-3). Outputs are written at
+the step ends (``t_n = n h``), and their tangents come from the output graph's jacobian rows at each step.
 
-Cost (measured on the generic transport's Model 1 encounter, ``n_p = 3``, 592 steps; ``benchmarks/
-bench_worst_case.py --tangent-ratio``): the stage graph is the model's core graph *inlined* (a call node
-evaluates all 671 outputs and their derivatives in every direction) with common-subexpression
-elimination, seeded only where tangents can be nonzero; the outputs are the selected rows of the inlined
-graph on nodal loads formed in numpy (one BLAS product over all step ends) and their tangents one reverse
-row per output chained through the loads in numpy. Forward run 1.87 -> 0.97 s, tangent run 6.53 ->
-2.86 s (ratio 3.49 -> 2.94; medians of five, load average ~2: ``tangent_ratio_before_after`` in
-``benchmarks/bench_worst_case_model1.json``).
-What is left is the forward-mode AD of the stage graph: 614 instructions forward, 2745 with three
-directions, about 0.6-0.9 forward evaluations per direction for the wake field (elementwise operations on
-the panel vectors, whose derivatives cost as much as the operations) and the rigid-body graph. A discrete
-adjoint would not pay here: one reverse sweep of the stage graph measured 1.7-2.5 forward evaluations.
+Cost (the generic transport's Model 1 encounter, ``n_p = 3``: Psi_V, gamma_V, Dz_V at (60, 0, 0), 592 steps
+of 0.01 s; ``benchmarks/bench_tangent.py``, medians of alternating runs on the shared two-core machine,
+load average 1.5-2.0 from another session's searches, ``benchmarks/bench_tangent.json``). The stage has
+three parts, each the same function as the model's graphs (round-off apart; ``tests/test_sensitivity_fast.py``):
+
+* the wake field by a compiled kernel (:mod:`symaero.flight.vortex_normalwash`): ``w_n, w_n_dot`` of the
+  line vortices at the 430 panels in closed form with their tangents sharing the partials (where forward
+  AD of the field's graph repeats each elementwise operation per direction); its generalised loads
+  ``Phi^T A0G w, Phi^T A1G wdot`` join ``z_ext`` in numpy;
+* the small part in generalised coordinates (:mod:`.projected`): the model's own equations with the
+  nodal-space constants projected on ``Phi`` (no 900- or 1326-vectors; the quasi-steady surface loads as
+  quadratic forms), cut at its linear solves and quadratic forms, whose tangents are formed in closed form
+  (``W dx = db - dW x`` with the same LU; ``dQ = d rho a^T T a + 2 rho (T a) . da``) in one ``SX`` function;
+* the outputs the same way, from the loads' coordinates ``B^T L`` (``B = [Phi, S_r^T]`` with the
+  monitor-station rows of the outputs).
+
+Model 1 (``benchmarks/bench_tangent.json``, five alternating runs at load 1.4-1.6): forward run
+1.24 -> 0.24 s, tangent run 3.37 -> 0.44 s, ratio 2.71 -> 1.84 (1.86 in process time; the goal
+``1 + 0.3 n_p`` is 1.9; two earlier runs of the benchmark on the same code but for the last touches gave
+1.67 and 2.00 at loads 1.7 and 1.5: the machine's noise is about +-0.15); the references are the same runs
+on the inlined graphs (``PROJECTED = False``). Model 4 (441 lag states): 2.12 -> 1.16 s, 4.99 -> 2.05 s,
+ratio 2.35 -> 1.76.
+Per stage on Model 1 (process time, four stages a step): the kernel 24-31 us forward / 62-71 us with
+three tangents, the small part 12-17 / 30-38 us (``SX``: 9824 operations with tangents, of which the
+10 x 10 quasi-flexible solve's LU and its four right-hand sides ~1700), the W solve 3-4 / 4-6 us, and
+the step's numpy and Python (stage sums, ``z`` and the field's loads, the check) with the outputs at
+the end ~50 / ~75 us: 90-97 against 175-188 us. The tangents proper are 0.4-0.5 forward evaluations
+per direction in the kernel and the small part; the rest of the gap is numpy work on ``1 + n_p``
+columns and the output jacobian at the step ends (10924 operations per step end against 5250). A model
+with a tabulated quasi-steady database (no quadratic form) or a field that is not a sum of line
+vortices keeps the inlined graphs for that part.
 
 Parameters enter in two ways:
 
@@ -50,10 +69,18 @@ from typing import Callable
 import casadi as ca
 import numpy as np
 
+from ..aero.flow import BODY_TO_GEOMETRY
+from ..flight.disturbance_fields import body_points
+from ..flight.vortex_normalwash import VortexNormalwash
 from .graphs import LAG_OUTPUTS
 from .linearise import IntegralTrim
 from .partitioned import PartitionedModel
+from .projected import projected_outputs, projected_small_part
 from .simulate import ROS34PW2, _check, w_step
+
+#: the fast stage (projected small part and outputs, compiled vortex kernel); False: the inlined graphs
+#: of the model (the reference of ``tests/test_sensitivity_fast.py`` and ``benchmarks/bench_tangent.py``)
+PROJECTED = True
 
 
 @dataclass
@@ -97,14 +124,18 @@ class _Buffered:
         self.args = [np.zeros(f.size_in(i), order="F") for i in range(f.n_in())]
         self.res = [np.zeros(f.size_out(i), order="F") for i in range(f.n_out())]
         self._buf, self._eval = f.buffer()
+        self._flat = [a.reshape(-1, order="F") for a in self.args]  # (views)
         for i, a in enumerate(self.args):
             self._buf.set_arg(i, memoryview(a.reshape(-1, order="F")))
         for i, r in enumerate(self.res):
             self._buf.set_res(i, memoryview(r.reshape(-1, order="F")))
 
     def __call__(self, *args) -> list[np.ndarray]:
-        for a, v in zip(self.args, args):
-            a[...] = np.reshape(np.asarray(v, float), a.shape, order="F")
+        for a, fl, v in zip(self.args, self._flat, args):
+            if np.ndim(v) == 2 and v.shape == a.shape:
+                a[...] = v
+            else:
+                fl[:] = np.ravel(v, order="F")
         self._eval()
         return self.res
 
@@ -163,41 +194,71 @@ class Sensitivity:
     def _build(self, field) -> None:
         pm, m = self.pm, self.point.model
         nS, nz, nu, nw, n_p = pm.nS, pm.nz, m.inputs.size, pm.nw, self.n_p
-        xs = ca.MX.sym("x_s", nS)
+        # the small part in generalised coordinates (all scalars, .projected), else the inlined core graph
+        self._proj = projected_small_part(m) if PROJECTED else None
+        if self._proj is not None:  # (the pivot order of its SX solves: at the trim point)
+            self._proj.set_reference([self.x0_s, np.zeros(nz), self.u0])
+        # a line-vortex field by the compiled kernel (.vortex_normalwash), else inside the graph
+        self._vortex = None
+        if field is not None and PROJECTED:
+            pts = body_points(m.surface_points(), m.cg)
+            self._vortex = VortexNormalwash.of(field, n_p, pts, m.surface_normals() @ BODY_TO_GEOMETRY)
+        # (SX unless the graph holds the field's MX or the projected part's linear-solve nodes)
+        sym = ca.MX
+        xs = sym.sym("x_s", nS)
         # {Phi^T (D x_A + A0G w); Phi^T A1G wdot} per unit q at the reference speed V0: the graph
         # scales them by 1/s and 1/s^2 with s = |V_B|/V0 of the stage state (.flight_point), so the
         # tangents carry the speed scaling too
-        ze = ca.MX.sym("z_ext", 2 * nz)
-        u = ca.MX.sym("u", nu)
-        t = ca.MX.sym("t")
-        p = ca.MX.sym("p", n_p)
-        if field is not None:
+        ze = sym.sym("z_ext", 2 * nz)
+        u = sym.sym("u", nu)
+        t = sym.sym("t")
+        p = sym.sym("p", n_p)
+        if field is not None and self._vortex is None:
             fld = field(p)
             w = m.field_disturbance(fld, ca.vertcat(xs, ca.DM.zeros(pm.nA)), t)
             zf = ca.mtimes(ca.DM(pm.Cg), w)
-        else:
-            w = ca.DM.zeros(0)
-            zf = ca.DM.zeros(2 * nz)
+        else:  # (the kernel's field loads arrive in z_ext)
+            w = sym(0, 1)
+            zf = sym.zeros(2 * nz)
         ueff = u if self.K is None else u + ca.mtimes(ca.DM(self.K), xs - ca.DM(self.x0_s))
         sr = ca.norm_2(xs[pm._vb]) / pm.V0
         zt = ze + zf
         xsd, uA = self._small_part(xs, zt[:nz] / sr + zt[nz:] / (sr * sr), ueff)
         # the speed ratio (it scales the lag rows), then the field's {w, wdot} at the panels
         outs = ca.vertcat(xsd, uA, sr, w)
-        self._n_out = (nS, uA.shape[0], 2 * nw if field is not None else 0)
+        self._n_out = (nS, uA.shape[0], w.shape[0])
         args = [xs, ze, u, t, p]
         self._graph = (args, outs)
         self._tangent_fns: dict[tuple[bool, bool], _Buffered] = {}
-        self.stage = _Buffered(ca.Function("stage", args, [outs], CSE))
+        self.stage = _Buffered(ca.Function("stage", args, [outs], CSE if sym is ca.MX else {}))
         # outputs y_K(x_s, u, L) of the nodal lag and gust loads L per unit q at the state's speed
         # (formed in numpy, :meth:`.PartitionedModel.lag_gust_loads`: one BLAS product for all step
         # ends); the tangent rows by one reverse sweep per output (cost independent of n_p), the
         # chain through L (and the speed ratio in it) in numpy
-        L = ca.MX.sym("L", pm.A0G.shape[0])
-        y = self._output_graph(xs, u, L)
-        self.out = ca.Function("y_K", [xs, u, L], [y])
-        self.out_jac = ca.Function("y_K_jac", [xs, u, L], [y, ca.jacobian(y, ca.vertcat(xs, u, L))])
+        # (projected: the loads' coordinates zeta = B^T L instead of L, .projected.projected_outputs)
+        po = projected_outputs(m, self.names, (self.x0_s, self.u0)) if PROJECTED else None
+        if po is not None:
+            fy, B = po
+            xo, uo, L = ca.SX.sym("x_s", nS), ca.SX.sym("u", nu), ca.SX.sym("zeta", B.shape[1])
+            y = fy(xo, uo, L)
+        else:
+            B = None
+            xo, uo = ca.MX.sym("x_s", nS), ca.MX.sym("u", nu)
+            L = ca.MX.sym("L", pm.A0G.shape[0])
+            y = self._output_graph(xo, uo, L)
+        # the matrices of the loads L = (A0G w + D x_A) / s + A1G wdot / s^2 (in the coordinates B^T L)
+        self._LA0G = pm.A0G if B is None else B.T @ pm.A0G
+        self._LA1G = pm.A1G if B is None else B.T @ pm.A1G
+        self._LD = (pm.D if B is None else B.T @ pm.D) if pm.nA else None
+        self.out = ca.Function("y_K", [xo, uo, L], [y])
+        self.out_jac = ca.Function("y_K_jac", [xo, uo, L], [y, ca.jacobian(y, ca.vertcat(xo, uo, L))])
         self._w_tangents = self.gust_tangents or field is not None
+        if self._vortex is not None:
+            lay = m.layouts.structural
+            self._rigid = [lay[k] for k in ("r_G", "Theta", "V_B", "omega_B")]
+            self._C0 = np.ascontiguousarray(pm.Cg[:nz, :nw])  # Phi^T A0G, Phi^T A1G (the blocks of Cg)
+            self._C1 = np.ascontiguousarray(pm.Cg[nz:, nw:])
+            self._E1G = pm.E1G if pm.nA else None
 
     def _stage_tangent(self, seed_z: bool, seed_u: bool) -> _Buffered:
         """The stage graph with its forward derivatives in the ``n_p`` tangent directions (built on first
@@ -205,12 +266,15 @@ class Sensitivity:
         (input tangents); the ``p`` seeds are the identity. Arguments ``(x_s, z_ext, u, t, p, dx_s[, dz_ext]
         [, du])``."""
         key = (seed_z, seed_u)
+        if key not in self._tangent_fns and self._proj is not None and not self._n_out[2]:
+            self._tangent_fns[key] = _Buffered(self._projected_tangent(seed_z, seed_u))
         if key not in self._tangent_fns:
             (xs, ze, u, t, p), outs = self._graph
             n_p = self.n_p
-            dxs = ca.MX.sym("dx_s", xs.shape[0], n_p)
-            dze = ca.MX.sym("dz_ext", ze.shape[0], n_p)
-            du = ca.MX.sym("du", u.shape[0], n_p)
+            sym = type(xs)
+            dxs = sym.sym("dx_s", xs.shape[0], n_p)
+            dze = sym.sym("dz_ext", ze.shape[0], n_p)
+            du = sym.sym("du", u.shape[0], n_p)
             v, sd, extra = [xs], [dxs], []
             if seed_z:
                 v.append(ze), sd.append(dze), extra.append(dze)
@@ -218,9 +282,36 @@ class Sensitivity:
                 v.append(u), sd.append(du), extra.append(du)
             v.append(p), sd.append(ca.DM.eye(n_p))
             dout = ca.jtimes(outs, ca.vertcat(*v), ca.vertcat(*sd))
+            # one (n_out, 1 + n_p) result: values and tangents side by side
             self._tangent_fns[key] = _Buffered(ca.Function("stage_tangent", [xs, ze, u, t, p, dxs] + extra,
-                                                           [outs, dout], CSE))
+                                                           [ca.horzcat(outs, dout)], CSE if isinstance(xs, ca.MX) else {}))
         return self._tangent_fns[key]
+
+    def _projected_tangent(self, seed_z: bool, seed_u: bool) -> ca.Function:
+        """The stage tangent of :meth:`_stage_tangent` in ``SX`` with the projected small part's cut nodes
+        differentiated in closed form (:meth:`.projected.CutGraph.jvp`; the field is outside the graph)."""
+        pm, n_p = self.pm, self.n_p
+        nS, nz, nu = pm.nS, pm.nz, self.point.model.inputs.size
+        xs, ze, u = ca.SX.sym("x_s", nS), ca.SX.sym("z_ext", 2 * nz), ca.SX.sym("u", nu)
+        t, p = ca.SX.sym("t"), ca.SX.sym("p", n_p)
+        dxs, dze, du = ca.SX.sym("dx_s", nS, n_p), ca.SX.sym("dz_ext", 2 * nz, n_p), ca.SX.sym("du", nu, n_p)
+        ueff = u if self.K is None else u + ca.mtimes(ca.DM(self.K), xs - ca.DM(self.x0_s))
+        sr = ca.norm_2(xs[pm._vb]) / pm.V0
+        zs = ze[:nz] / sr + ze[nz:] / (sr * sr)
+        pre = ca.vertcat(zs, ueff, sr)
+        dpre = ca.jtimes(pre, ca.vertcat(xs, ze, u), ca.vertcat(dxs, dze if seed_z else ca.DM.zeros(2 * nz, n_p),
+                                                                 du if seed_u else ca.DM.zeros(nu, n_p)))
+        (xsd, etadd), (dxsd, detadd) = self._proj.jvp([xs, zs, ueff], [dxs, dpre[:nz, :], dpre[nz:nz + nu, :]], n_p)
+        outs, dout = [xsd], [dxsd]
+        if pm.nuA:
+            sl = self.point.model.layouts.structural
+            outs += [xs[sl["eta_dot"]], etadd]
+            dout += [dxs[sl["eta_dot"], :], detadd]
+        outs.append(sr)
+        dout.append(dpre[nz + nu:, :])
+        extra = ([dze] if seed_z else []) + ([du] if seed_u else [])
+        return ca.Function("stage_tangent", [xs, ze, u, t, p, dxs] + extra,
+                           [ca.horzcat(ca.vertcat(*outs), ca.vertcat(*dout))], CSE)
 
     def _core_lag(self, xs: ca.MX, u: ca.MX, L: ca.MX) -> dict:
         """The model's ``core_lag`` graph (:meth:`.IntegralModel.lag_equations`) *inlined*: the stage
@@ -232,15 +323,19 @@ class Sensitivity:
         f = f if isinstance(f, ca.Function) else f.function  # the cache's lazily loaded Function
         return dict(zip(LAG_OUTPUTS, f.call([xs, u, L, ca.DM(m.parameter_defaults)], True)))
 
-    def _small_part(self, xs: ca.MX, z: ca.MX, u: ca.MX) -> tuple[ca.MX, ca.MX]:
-        """``(x_s', u_A)`` of :attr:`.PartitionedModel.f_s` (nodal loads ``L = Phi (Phi^T Phi)^-1 z``),
-        built from the inlined core graph."""
+    def _small_part(self, xs, z, u) -> tuple:
+        """``(x_s', u_A)`` of :attr:`.PartitionedModel.f_s`: the projected small part
+        (:func:`.projected.projected_small_part`, ``z`` directly) or the inlined core graph (nodal
+        loads ``L = Phi (Phi^T Phi)^-1 z``)."""
         pm, m = self.pm, self.point.model
-        Qz = pm.Phi @ np.linalg.inv(pm.Phi.T @ pm.Phi)
-        ex = self._core_lag(xs, u, ca.mtimes(ca.DM(Qz), z))
-        xdot, etadd = ex["xdot"], ex["etadd"]
+        if self._proj is not None:
+            xdot, etadd = self._proj.function(xs, z, u)
+        else:
+            Qz = pm.Phi @ np.linalg.inv(pm.Phi.T @ pm.Phi)
+            ex = self._core_lag(xs, u, ca.mtimes(ca.DM(Qz), z))
+            xdot, etadd = ex["xdot"], ex["etadd"]
         if not pm.nuA:
-            return xdot, ca.MX(0, 1)
+            return xdot, type(xs)(0, 1)
         sl = m.state.split(ca.vertcat(xs, ca.DM.zeros(pm.nA)))
         return xdot, ca.vertcat(sl["eta_dot"], etadd)
 
@@ -290,15 +385,17 @@ class Sensitivity:
                 if nA:
                     dbg = np.einsum("aw,twk->tak", pm.E1G, inp.dw[:, nw:], optimize=True).reshape(nsteps + 1, s, nA, n_p)
         ncol = 1 + n_p
+        vort = self._vortex
         if n_p:
-            seed_z = bool(nA) or dzg is not None
+            seed_z = bool(nA) or dzg is not None or vort is not None
             seed_u = inp.du is not None
             stage_tan = self._stage_tangent(seed_z, seed_u)
         nS_, nuA, nwf = self._n_out
         nrun = nsteps if t_stop is None else min(nsteps, max(1, int(np.ceil(t_stop / h - 1e-9))))
-        WF = np.zeros((nrun + 1, 2 * nw, ncol)) if nwf else None  # field at the step ends
+        WF = np.zeros((nrun + 1, 2 * nw, ncol)) if nwf or vort is not None else None  # field at the step ends
 
-        last: list[np.ndarray] = [np.zeros(0)]
+        last: list = [np.zeros(0), None]
+        rig = getattr(self, "_rigid", None)
 
         def rhs(n: int, j: int, ys, yA, yh):
             z = np.zeros((2 * nz, ncol))
@@ -308,12 +405,18 @@ class Sensitivity:
             if dzg is not None:
                 z[:, 1:] += dzg[n, j]
             tt = times[n, j]
+            if vort is not None:  # the field by the kernel, its generalised loads into z
+                y0 = ys[:, 0]
+                wn, wnd = vort(y0[rig[0]], y0[rig[1]], y0[rig[2]], y0[rig[3]], tt, p,
+                               tuple(ys[r, 1:] for r in rig) if n_p else None)
+                z[:nz] += self._C0 @ wn
+                z[nz:] += self._C1 @ wnd
+                last[1] = (wn, wnd)
             if n_p:
                 extra = ([z[:, 1:]] if seed_z else []) + ([dU[n, j]] if seed_u else [])
-                o, do = stage_tan(ys[:, 0], z[:, 0], U[n, j], tt, p, ys[:, 1:], *extra)
-                F = np.hstack([o, do])
+                F = stage_tan(ys[:, 0], z[:, 0], U[n, j], tt, p, ys[:, 1:], *extra)[0]
             else:
-                F = self.stage(ys[:, 0], z[:, 0], U[n, j], tt, p)[0].copy()
+                F = self.stage(ys[:, 0], z[:, 0], U[n, j], tt, p)[0]
             last[0] = F
             fs = F[:nS].copy()
             if not nA:
@@ -338,6 +441,8 @@ class Sensitivity:
                 fA[:, 1:] += dbg[n, j]
             if nwf:
                 fA += pm.E1G @ F[nS + nuA + 1 + nw:]
+            if vort is not None:
+                fA += self._E1G @ last[1][1]
             return fs, fA
 
         xs = np.zeros((nS, ncol))
@@ -351,8 +456,10 @@ class Sensitivity:
 
         def rhs0(n: int, ys, yA, yh):
             out = rhs(n, 0, ys, yA, yh)
-            if WF is not None:
-                WF[n] = last[0][nS + nuA + 1:]
+            if vort is not None:
+                WF[n, pm._w], WF[n, pm._wd] = last[1]
+            elif WF is not None:
+                WF[n] = last[0][nS + nuA + 1:].reshape(2 * nw, ncol)
             return out
 
         for n in range(nrun):
@@ -374,7 +481,13 @@ class Sensitivity:
             Wo += WF[:, :, 0]
         nK = len(self.kidx)
         states = (XS[:, :, 0], XA[:, :, 0], Uo, Wo)
-        L = pm.lag_gust_loads(XS[:, :, 0], XA[:, :, 0], Wo)
+        vb = XS[:, pm._vb, 0]
+        sv = np.linalg.norm(vb, axis=1) / pm.V0
+        La = Wo[:, :nw] @ self._LA0G.T
+        if nA:
+            La = La + XA[:, :, 0] @ self._LD.T
+        Lb = Wo[:, nw:] @ self._LA1G.T
+        L = La / sv[:, None] + Lb / (sv * sv)[:, None]  # (:meth:`.PartitionedModel.lag_gust_loads`)
         if not n_p:
             Y = np.asarray(self.out.map(nt)(XS[:, :, 0].T, Uo.T, L.T)).T
             return SensitivityResult(tout, Y, None, self.names, time.perf_counter() - t0, states)
@@ -392,30 +505,25 @@ class Sensitivity:
         # dL = (A0G dw + D dx_A) / s + A1G dwdot / s^2 - ds (La / s^2 + 2 Lb / s^3); the rows of
         # dy/dL are contracted with the matrices first (nK small)
         JL = J[:, :, i1:]
-        vb = XS[:, pm._vb, 0]
-        sv = np.linalg.norm(vb, axis=1) / pm.V0
         ds = np.einsum("tv,tvp->tp", vb, dXS[:, pm._vb]) / (sv * pm.V0 * pm.V0)[:, None]
-        La = Wo[:, :nw] @ pm.A0G.T
-        if nA:
-            La = La + XA[:, :, 0] @ pm.D.T
-        Lb = Wo[:, nw:] @ pm.A1G.T
         gs = (np.einsum("tkl,tl->tk", JL, La) / sv[:, None] ** 2 + 2 * np.einsum("tkl,tl->tk", JL, Lb) / sv[:, None] ** 3)
         dY -= gs[:, :, None] * ds[:, None, :]
         if nA:
-            gD = (JL.reshape(nt * nK, -1) @ pm.D).reshape(nt, nK, nA) / sv[:, None, None]
+            gD = (JL.reshape(nt * nK, -1) @ self._LD).reshape(nt, nK, nA) / sv[:, None, None]
             dY += np.einsum("tka,tap->tkp", gD, XA[:, :, 1:])
         if self._w_tangents:
-            dW = np.zeros((nt, 2 * nw, n_p))
+            dWs = []  # the panel gusts' tangents: of the inputs, of the field (views, not summed first)
             if inp.dw is not None:
                 if not self.gust_tangents:
                     raise ValueError("the inputs give gust tangents: build the Sensitivity with gust_tangents=True")
-                dW += inp.dw.reshape(nsteps + 1, s, 2 * nw, n_p)[:nt, 0]
+                dWs.append(inp.dw.reshape(nsteps + 1, s, 2 * nw, n_p)[:nt, 0])
             if WF is not None:
-                dW += WF[:, :, 1:]
+                dWs.append(WF[:, :, 1:])
             JLf = JL.reshape(nt * nK, -1)
-            g0 = (JLf @ pm.A0G).reshape(nt, nK, nw) / sv[:, None, None]
-            g1 = (JLf @ pm.A1G).reshape(nt, nK, nw) / sv[:, None, None] ** 2
-            dY += np.einsum("tkw,twp->tkp", g0, dW[:, :nw]) + np.einsum("tkw,twp->tkp", g1, dW[:, nw:])
+            g0 = (JLf @ self._LA0G).reshape(nt, nK, nw) / sv[:, None, None]
+            g1 = (JLf @ self._LA1G).reshape(nt, nK, nw) / sv[:, None, None] ** 2
+            for dW in dWs:
+                dY += np.einsum("tkw,twp->tkp", g0, dW[:, :nw]) + np.einsum("tkw,twp->tkp", g1, dW[:, nw:])
         return SensitivityResult(tout, Y, dY, self.names, time.perf_counter() - t0, states)
 
 
