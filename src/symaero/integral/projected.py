@@ -232,6 +232,11 @@ def _lu(A: ca.SX, order: np.ndarray | None):
     return solve
 
 
+class CutGraphMismatch(RuntimeError):
+    """The cut graph's values differ from the original's at the reference point (callers fall back to the
+    original graph: :class:`~.sensitivity.Sensitivity`)."""
+
+
 class CutGraph:
     """``f`` (MX) cut into ``SX`` pieces at the nodes whose forward derivatives are cheap in closed form:
     the linear solves (the tangent of ``W x = b`` is a solve with the same matrix, ``W dx = db - dW x``,
@@ -282,7 +287,7 @@ class CutGraph:
         checked against the original there."""
         a0, b0 = (np.concatenate([np.asarray(v).ravel() for v in fun.call(ins)]) for fun in (self.original, self.function))
         if not np.allclose(a0, b0, rtol=1e-9, atol=1e-12 * max(np.abs(a0).max(), 1.0)):
-            raise RuntimeError("cutting the graph at its linear solves and quadratic forms changed its values")
+            raise CutGraphMismatch("cutting the graph at its linear solves and quadratic forms changed its values")
         X: list = []
         self.pivots = []
         for piece, kind, T in zip(self.pieces, self.kinds, self.tensors):
@@ -362,5 +367,5 @@ def projected_small_part(model: IntegralModel) -> CutGraph | None:
     return CutGraph(f)
 
 
-__all__ = ["CutGraph", "ProjectedQuasiSteady", "projected_data", "projected_outputs", "projected_small_part",
+__all__ = ["CutGraph", "CutGraphMismatch", "ProjectedQuasiSteady", "projected_data", "projected_outputs", "projected_small_part",
            "vlm_quasi_steady"]

@@ -63,6 +63,7 @@ Checked against central differences of the same discrete simulation (``tests/tes
 from __future__ import annotations
 
 import time
+import warnings
 from dataclasses import dataclass
 from typing import Callable
 
@@ -75,12 +76,31 @@ from ..flight.vortex_normalwash import VortexNormalwash
 from .graphs import LAG_OUTPUTS
 from .linearise import IntegralTrim
 from .partitioned import PartitionedModel
-from .projected import projected_outputs, projected_small_part
+from .projected import CutGraphMismatch, projected_outputs, projected_small_part
 from .simulate import ROS34PW2, _check, w_step
 
 #: the fast stage (projected small part and outputs, compiled vortex kernel); False: the inlined graphs
 #: of the model (the reference of ``tests/test_sensitivity_fast.py`` and ``benchmarks/bench_tangent.py``)
 PROJECTED = True
+
+
+def _or_inlined(build: Callable[[], object]) -> object:
+    """The fast piece ``build()`` if :data:`PROJECTED`, else None (the inlined graphs); None with a warning
+    when the cut graph does not reproduce the original at the reference point."""
+    if not PROJECTED:
+        return None
+    try:
+        return build()
+    except CutGraphMismatch as exc:
+        warnings.warn(f"{exc}: the sensitivities use the model's inlined graphs", RuntimeWarning, stacklevel=3)
+        return None
+
+
+def _referenced(cut, ins: list):
+    """``cut`` with the pivot order of its solves fixed at the numeric inputs ``ins`` (the trim point)."""
+    if cut is not None:
+        cut.set_reference(ins)
+    return cut
 
 
 @dataclass
@@ -195,9 +215,7 @@ class Sensitivity:
         pm, m = self.pm, self.point.model
         nS, nz, nu, nw, n_p = pm.nS, pm.nz, m.inputs.size, pm.nw, self.n_p
         # the small part in generalised coordinates (all scalars, .projected), else the inlined core graph
-        self._proj = projected_small_part(m) if PROJECTED else None
-        if self._proj is not None:  # (the pivot order of its SX solves: at the trim point)
-            self._proj.set_reference([self.x0_s, np.zeros(nz), self.u0])
+        self._proj = _or_inlined(lambda: _referenced(projected_small_part(m), [self.x0_s, np.zeros(nz), self.u0]))
         # a line-vortex field by the compiled kernel (.vortex_normalwash), else inside the graph
         self._vortex = None
         if field is not None and PROJECTED:
@@ -236,7 +254,7 @@ class Sensitivity:
         # ends); the tangent rows by one reverse sweep per output (cost independent of n_p), the
         # chain through L (and the speed ratio in it) in numpy
         # (projected: the loads' coordinates zeta = B^T L instead of L, .projected.projected_outputs)
-        po = projected_outputs(m, self.names, (self.x0_s, self.u0)) if PROJECTED else None
+        po = _or_inlined(lambda: projected_outputs(m, self.names, (self.x0_s, self.u0)))
         if po is not None:
             fy, B = po
             xo, uo, L = ca.SX.sym("x_s", nS), ca.SX.sym("u", nu), ca.SX.sym("zeta", B.shape[1])
