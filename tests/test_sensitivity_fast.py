@@ -24,13 +24,15 @@ from symaero.integral.linearise import trim_integral
 from symaero.integral.model import IntegralModel, IntegralOptions
 from symaero.integral.parameterised import encounter_field
 from symaero.integral.partitioned import PartitionedModel
-from symaero.integral.projected import projected_outputs, projected_small_part
+from symaero.integral.projected import CUT_GRAPH_SUPPORTED, projected_outputs, projected_small_part
 from symaero.integral.sensitivity import Sensitivity
 from symaero.model import load_model
 
 COARSE = str(MODELS / "generic_transport_coarse.toml")
 SPEED = 102.1
 ENC = ["psi_v_deg", "gamma_v_deg", "dz_v_m", "d_v_m", "age_s"]
+#: the projected stage needs casadi >= 3.7 (older versions use the inlined graphs: projected.CUT_GRAPH_SUPPORTED)
+needs_cut = pytest.mark.skipif(not CUT_GRAPH_SUPPORTED, reason=f"casadi {ca.__version__} cannot cut graphs (3.7 can)")
 
 
 def _point(number: int):
@@ -102,6 +104,7 @@ def test_vortex_kernel_declines_other_fields(rigid):
     assert VortexNormalwash.of(gust, 1, body_points(m.surface_points(), m.cg), m.surface_normals()) is None
 
 
+@needs_cut
 @pytest.mark.parametrize("which", ["rigid", "unsteady"])
 def test_projected_small_part_and_outputs_equal_the_model_graphs(rigid, unsteady, which):
     point = rigid if which == "rigid" else unsteady
@@ -128,6 +131,7 @@ def test_projected_small_part_and_outputs_equal_the_model_graphs(rigid, unsteady
         assert np.all(np.abs(y - yp) < 1e-12 * np.maximum(np.abs(y), 1e-300) + 1e-13 * np.abs(y).max())
 
 
+@needs_cut
 def test_fast_encounter_run_equals_the_inlined_graphs(rigid, monkeypatch):
     # the whole tangent run (stage, W solves, outputs and their tangents) on the fast path and on the
     # model's inlined graphs: outputs and tangents equal to the trajectory's round-off
@@ -155,7 +159,7 @@ def test_other_fields_and_accelerometer_outputs_keep_the_graphs(rigid, monkeypat
     field = lambda p: OneMinusCosineGust(4.0, 20.0 + p[0], start=-40.0)  # noqa: E731
     p = np.array([5.0])
     fast = Sensitivity(rigid, 1, names, field=field)
-    assert fast._vortex is None and fast._proj is not None
+    assert fast._vortex is None and (fast._proj is not None) == CUT_GRAPH_SUPPORTED
     assert fast._LA0G.shape[0] == fast.pm.A0G.shape[0]  # (the accelerometer: the model's output graph)
     r = fast.run(p, 0.8, 0.01)
     monkeypatch.setattr(sensitivity_module, "PROJECTED", False)

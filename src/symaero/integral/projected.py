@@ -232,9 +232,20 @@ def _lu(A: ca.SX, order: np.ndarray | None):
     return solve
 
 
-class CutGraphMismatch(RuntimeError):
-    """The cut graph's values differ from the original's at the reference point (callers fall back to the
-    original graph: :class:`~.sensitivity.Sensitivity`)."""
+def _version(text: str) -> tuple[int, ...]:
+    return tuple(int(part) for part in text.split(".")[:2] if part.isdigit())
+
+
+#: casadi can cut a graph at its call and solve nodes (``graph_substitute`` of a call node's output):
+#: casadi 3.6.1 and 3.6.7 fail an assertion there (``segment()==0``, mx.cpp), 3.7.0 and later work
+#: (measured with ``tests/test_sensitivity_fast.py``); older versions use the model's inlined graphs
+CUT_GRAPH_SUPPORTED = _version(ca.__version__) >= (3, 7)
+
+
+class CutGraphUnavailable(RuntimeError):
+    """The graph cannot be cut (casadi older than 3.7), or the cut graph's values differ from the
+    original's at the reference point: callers fall back to the original graph
+    (:class:`~.sensitivity.Sensitivity`)."""
 
 
 class CutGraph:
@@ -262,7 +273,12 @@ class CutGraph:
         keys = [S if S.is_op(ca.OP_SOLVE) else S.get_output(0) for S in nodes]  # (a call node's output)
         X = [ca.MX.sym(f"X{i}", k.sparsity()) for i, k in enumerate(keys)]
         deps = [[S.dep(d) for d in range(S.n_dep())] for S in nodes]
-        parts = ca.graph_substitute(outs + [d for dl in deps for d in dl], keys, X)
+        if not CUT_GRAPH_SUPPORTED:
+            raise CutGraphUnavailable(f"casadi {ca.__version__} cannot cut graphs at their call nodes (3.7 can)")
+        try:
+            parts = ca.graph_substitute(outs + [d for dl in deps for d in dl], keys, X)
+        except RuntimeError as exc:
+            raise CutGraphUnavailable(f"casadi could not cut the graph ({str(exc).splitlines()[0]})") from None
         pos = len(outs)
         self.pieces = []
         res: list = []
@@ -287,7 +303,7 @@ class CutGraph:
         checked against the original there."""
         a0, b0 = (np.concatenate([np.asarray(v).ravel() for v in fun.call(ins)]) for fun in (self.original, self.function))
         if not np.allclose(a0, b0, rtol=1e-9, atol=1e-12 * max(np.abs(a0).max(), 1.0)):
-            raise CutGraphMismatch("cutting the graph at its linear solves and quadratic forms changed its values")
+            raise CutGraphUnavailable("cutting the graph at its linear solves and quadratic forms changed its values")
         X: list = []
         self.pivots = []
         for piece, kind, T in zip(self.pieces, self.kinds, self.tensors):
@@ -367,5 +383,5 @@ def projected_small_part(model: IntegralModel) -> CutGraph | None:
     return CutGraph(f)
 
 
-__all__ = ["CutGraph", "CutGraphMismatch", "ProjectedQuasiSteady", "projected_data", "projected_outputs", "projected_small_part",
+__all__ = ["CUT_GRAPH_SUPPORTED", "CutGraph", "CutGraphUnavailable", "ProjectedQuasiSteady", "projected_data", "projected_outputs", "projected_small_part",
            "vlm_quasi_steady"]

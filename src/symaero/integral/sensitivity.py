@@ -76,7 +76,7 @@ from ..flight.vortex_normalwash import VortexNormalwash
 from .graphs import LAG_OUTPUTS
 from .linearise import IntegralTrim
 from .partitioned import PartitionedModel
-from .projected import CutGraphMismatch, projected_outputs, projected_small_part
+from .projected import CutGraphUnavailable, projected_outputs, projected_small_part
 from .simulate import ROS34PW2, _check, w_step
 
 #: the fast stage (projected small part and outputs, compiled vortex kernel); False: the inlined graphs
@@ -86,12 +86,13 @@ PROJECTED = True
 
 def _or_inlined(build: Callable[[], object]) -> object:
     """The fast piece ``build()`` if :data:`PROJECTED`, else None (the inlined graphs); None with a warning
-    when the cut graph does not reproduce the original at the reference point."""
+    when the graph cannot be cut (casadi < 3.7) or the cut graph does not reproduce the original at the
+    reference point."""
     if not PROJECTED:
         return None
     try:
         return build()
-    except CutGraphMismatch as exc:
+    except CutGraphUnavailable as exc:
         warnings.warn(f"{exc}: the sensitivities use the model's inlined graphs", RuntimeWarning, stacklevel=3)
         return None
 
