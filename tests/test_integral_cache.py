@@ -16,6 +16,8 @@ from test_integral_model import coarse_transport
 from symaero.integral import cache
 from symaero.integral.linearise import linearise_integral, trim_integral
 from symaero.integral.model import IntegralOptions
+from symaero.integral.projected import vlm_quasi_steady
+from symaero.integral.quasi_steady import ENTRY_FIELDS
 from symaero.integral.simulate import simulate
 from symaero.model import model_from_dict
 
@@ -45,6 +47,11 @@ def test_hit_equals_the_fresh_build(folder, model):
     sa, sb = simulate(ta, "gust-1cos", 0.4, 0.02), simulate(tb, "gust-1cos", 0.4, 0.02)
     assert np.array_equal(sa.y, sb.y)
     assert b.wake_reduction == a.wake_reduction and b.outputs.names == a.outputs.names
+    # the VLM's quasi-steady unit solutions come back from the entry (the projected sensitivities use them)
+    qa, qb = vlm_quasi_steady(a), vlm_quasi_steady(b)
+    assert b.qs is None and qb is b.stored_quasi_steady
+    for name in ENTRY_FIELDS + ("control_names",):
+        assert np.array_equal(getattr(qa, name), getattr(qb, name)), name
 
 
 def test_key_follows_options_flight_point_and_content(folder, model):

@@ -35,8 +35,10 @@ is written atomically (:mod:`symaero.outputs`).
 
 The lattice, structure, spline and monitor stations are rebuilt on load (deterministic; 0.3-0.4 s on
 the generic transport, most of it the structure's Guyan reduction);
-the quasi-steady VLM data and the linear UVLM object of a fresh build (``qs``, ``uvlm``) are not
-part of an entry (``None`` on a loaded model): the graphs hold them.
+the linear UVLM object of a fresh build (``uvlm``) is not part of an entry and ``qs`` is ``None`` on a
+loaded model (the graphs hold them; a loaded model gives no aero constants to other mass cases); the
+VLM's quasi-steady unit solutions are kept in ``constants.npz`` (``qs_*``, a few hundred kB) for the
+projected sensitivities (``stored_quasi_steady``, :func:`.projected.vlm_quasi_steady`).
 
 Location: ``SYMAERO_CACHE``, else the platform's user cache folder (``$XDG_CACHE_HOME/symaero``
 or ``~/.cache/symaero`` on Linux, ``~/Library/Caches/symaero`` on macOS,
@@ -65,6 +67,7 @@ from ..model.definition import Model
 from ..outputs import savez_atomic, write_atomic, write_text_atomic
 from . import body_aero, build_data
 from .model import IntegralModel, IntegralOptions
+from .quasi_steady import QuasiSteadyAero
 
 #: bump when the entry layout changes
 CACHE_FORMAT = 2
@@ -184,6 +187,8 @@ def save_entry(im: IntegralModel, folder: Path, key: str, ingredients: dict) -> 
             save_graph(folder / f"jac_{k}{GRAPH}", im.jacobians[k])
     arrays = build_data.entry_arrays(im.rfa, im.modal)
     arrays.update(body_aero.entry_arrays(im))  # disturbance inputs on body panels ([integral] bodies)
+    if isinstance(im.qs, QuasiSteadyAero):  # the VLM unit solutions (projected sensitivities, .projected)
+        arrays.update(im.qs.entry_arrays())
     savez_atomic(folder / "constants.npz", compressed=True, **arrays)  # (the reduced wake's E2G is zeros)
     meta = {"key": key, "ingredients": ingredients, "control_names": list(im.control_names),
             "output_names": im.outputs.names, **build_data.entry_names(im.rfa, im.modal),
@@ -244,6 +249,9 @@ def load_entry(folder: Path, model: Model, speed: float, altitude: float, option
     im._build_structural(model, lambda msg: None, modal=modal)
     body_aero.restore_entry(im, arrays)
     im.qs = None
+    # the VLM data for code that works on them directly (:func:`.projected.vlm_quasi_steady`); ``qs`` stays
+    # None: a loaded model holds no linear UVLM, so it gives no aero constants to other mass cases
+    im.stored_quasi_steady = QuasiSteadyAero.from_entry(im.lattice, arrays)
     im.uvlm = None
     im._projection = None
     im.rfa = rfa

@@ -28,8 +28,8 @@ function (:func:`projected_outputs`). All of it equals the model's inlined graph
 are reassociated: ``tests/test_sensitivity_fast.py``).
 
 Only models whose quasi-steady data are the VLM's unit solutions have the quadratic form; a model
-loaded from the build cache keeps no VLM data (``qs = None``), so they are recomputed once per model
-object (the steady VLM of the lattice: 1.7-1.8 s on the generic transport) and kept with it.
+loaded from the build cache has them from its entry (``stored_quasi_steady``); an entry without them is
+recomputed once per model object (the steady VLM of the lattice: 1.7-1.8 s on the generic transport).
 """
 
 from __future__ import annotations
@@ -65,6 +65,9 @@ def vlm_quasi_steady(model: IntegralModel) -> QuasiSteadyAero | None:
         return qs
     if qs is not None or model.options.aero_database:
         return None
+    stored = getattr(model, "stored_quasi_steady", None)  # (set on a model loaded from the build cache)
+    if stored is not None:
+        return stored
     if model not in _QS:
         from ..aero.steady import SteadyVLM
 

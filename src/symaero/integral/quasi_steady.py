@@ -46,6 +46,11 @@ def flight_variables(V_geom: ca.MX, omega_geom: ca.MX, b: float, c: float):
     return alpha, beta, hat
 
 
+#: the numeric fields of :class:`QuasiSteadyAero` a build-cache entry keeps (prefixed ``qs_``)
+ENTRY_FIELDS = ("ref_point", "S", "b", "c", "gamma_V", "gamma_omega", "gamma_ctrl", "body_F0", "body_dF", "oswald", "cd0")
+ENTRY_PREFIX = "qs_"
+
+
 @dataclass
 class QuasiSteadyAero:
     """Unit solutions and geometry of the quasi-steady loads (module docstring).
@@ -112,6 +117,20 @@ class QuasiSteadyAero:
         e = res.CL**2 / (np.pi * A * res.CDi_trefftz) if res.CDi_trefftz > 0 else 1.0
         return cls(lat, ref, model.reference.S, model.reference.b, model.reference.c, gV, gW, gC,
                    list(lat.control_names), body_F0, body_dF, float(e), float(cd0))
+
+    def entry_arrays(self) -> dict[str, np.ndarray]:
+        """The numeric fields as arrays of a build-cache entry (:mod:`.cache`; ``qs_<field>``)."""
+        return {f"{ENTRY_PREFIX}{name}": np.asarray(getattr(self, name)) for name in ENTRY_FIELDS}
+
+    @classmethod
+    def from_entry(cls, lattice: Lattice, arrays: dict[str, np.ndarray]) -> "QuasiSteadyAero | None":
+        """The data of :meth:`entry_arrays` on the (rebuilt) ``lattice`` of the entry's model; None if the
+        entry holds none (a tabulated database)."""
+        if f"{ENTRY_PREFIX}gamma_V" not in arrays:
+            return None
+        kw = {name: arrays[f"{ENTRY_PREFIX}{name}"] for name in ENTRY_FIELDS}
+        kw.update({name: float(kw[name]) for name in ("S", "b", "c", "oswald", "cd0")})
+        return cls(lattice=lattice, control_names=list(lattice.control_names), **kw)
 
     def panel_loads(self, V_geom: ca.MX, omega_geom: ca.MX, controls: ca.MX, rho: ca.MX) -> ca.MX:
         """Panel loads (6NP, geometry axes, forces at panel centres + moments about them), N.
