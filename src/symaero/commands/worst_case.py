@@ -167,11 +167,16 @@ def run(args: argparse.Namespace) -> int:
         raise ArgumentError(str(exc)) from None
     wall = time.perf_counter() - t0
     out["simulations"] = res.simulations
-    out["gradient_check"] = {"max_rel_error": res.extra.get("gradient_check")}
+    # the check's own runs are not part of the search's `simulations`: counted on their own
+    gc = res.extra.get("gradient_check")
+    out["gradient_check"] = ({"max_rel_error": None, "simulations": 0.0} if gc is None else
+                             {"max_rel_error": gc["max_rel_error"], "simulations": gc["simulations"],
+                              "per_parameter": {res.names[i]: e for i, e in gc["per_parameter"].items()},
+                              "steps": gc["steps"], "method": gc["method"]})
     out["wall_seconds"] = wall
     out["cost"] = {"forward_runs": res.extra["n_forward"], "tangent_runs": res.extra["n_tangent"],
                    "tangent_cost_ratio": res.extra["tangent_cost_ratio"], "parameters": len(res.names),
-                   "budget": res.extra.get("budget")}
+                   "budget": res.extra.get("budget"), "aborted_runs": res.extra.get("aborted_runs", 0)}
     if args.out:
         _write_dir(Path(args.out), res, sens, case_name, out, model.name)
     if args.json:

@@ -22,10 +22,18 @@ active sample.
 Multi-start: a start design (:func:`screening_design`: the 3-level grid up to three parameters,
 the L9 orthogonal array for four, a Latin hypercube beyond) is simulated forward only, optionally
 with a coarser step (:meth:`PeakProblem.screen`: ranking only, never reported), and the ``starts``
-best points start local searches. Costs are counted in simulation equivalents: every forward simulation
-is 1, every run with tangents its measured wall time over the mean forward time (per step, times
-the steps of the full-length run: a tangent run stopped at the last sample that matters costs less).
-A ``budget`` of simulation equivalents stops the search before a run that would exceed it.
+best points start local searches.
+
+Costs are counted in simulation equivalents, each run's cost fixed when it ends: every forward
+simulation is 1, a screening run its steps over those of a full run, a run with tangents its measured
+wall time over that of a full-length forward run (the mean forward cost per step measured so far,
+times the steps of the full-length run: a tangent run stopped at the last sample that matters costs
+less). A ``budget`` is a hard limit (:meth:`PeakProblem.admit`): a run starts only if the cost spent
+plus the run's estimated cost stays within it, the estimate of a tangent run being the largest cost per
+step measured so far (``1 + n_p`` before the first, :data:`TANGENT_PRIOR_PER_PARAMETER`) times its steps; a tangent run that turns
+out slower than its estimate is stopped as soon as its projected cost would exceed what is left (its
+time so far is charged, its result dropped). Runs of the central-difference gradient check
+(:func:`gradient_check`) are outside the search and counted on their own.
 """
 
 from __future__ import annotations
@@ -50,6 +58,11 @@ OBJECTIVE_SCALE = 1.0
 #: SLSQP stopping tolerance on the scaled objective: 1e-4 of the start's peak increment (KS phase; the
 #: polish phase takes the last 1e-3 of the peak), 1e-6 (polish)
 FTOL = (1e-4, 1e-6)
+#: estimated cost of the first run with tangents of a search, simulation equivalents per parameter plus
+#: one (before any is measured; budget check only): forward mode carries one direction per parameter,
+#: each measured at 0.6-0.9 of a forward evaluation of the stage graph (README, issue 12: 2.94 for 3
+#: parameters on Model 1), so ``1 + n_p`` is above the measured cost
+TANGENT_PRIOR_PER_PARAMETER = 1.0
 
 
 @dataclass
@@ -92,7 +105,8 @@ def signed(y: np.ndarray, dy: np.ndarray | None, sense: str) -> tuple[np.ndarray
 
 
 class BudgetExhausted(Exception):
-    """The search has spent its simulation-equivalent budget (raised before a new run)."""
+    """The search has spent its simulation-equivalent budget (raised before a new run, or inside a run
+    with tangents whose projected cost exceeds what is left)."""
 
 
 #: the L9 orthogonal array (a 3^(4-2) fraction of the 3^4 grid) of levels 0, 1, 2 for up to four factors
@@ -146,11 +160,15 @@ class PeakProblem:
         self.log: list[Evaluation] = []
         self.forward_times: list[float] = []   # wall seconds per step of the forward runs
         self.tangent_times: list[float] = []   # wall seconds per step of the tangent runs
-        self.tangent_runs: list[tuple[float, int]] = []  # (wall seconds, steps of the full-length run)
+        self.tangent_step_costs: list[float] = []  # each tangent run's cost per step over the forward one's then
         self._cache: dict[bytes, tuple] = {}
         self.screen_fractions: list[float] = []  # steps of each screening run over those of a full run
-        #: simulation equivalents after which no new run starts (:class:`BudgetExhausted`); None: no limit
+        #: simulation equivalents after which no new run starts (:meth:`admit`); None: no limit
         self.budget = budget
+        #: simulation equivalents spent: the sum of every run's cost, fixed when the run ends
+        self.spent = 0.0
+        #: runs with tangents stopped because their projected cost exceeded the budget left (charged)
+        self.aborted = 0
 
     @property
     def step_seconds(self) -> float:
@@ -165,16 +183,58 @@ class PeakProblem:
         return float(np.mean(self.tangent_times)) / self.step_seconds
 
     def simulations(self) -> float:
-        """Forward simulations (1 each) plus each tangent run's wall time over that of a forward run of
-        the full length at the same parameters (measured cost per step times the steps)."""
-        unit = self.step_seconds
-        return (len(self.forward_times) - len(self.screen_fractions) + sum(self.screen_fractions)
-                + sum(w / (unit * n) for w, n in self.tangent_runs))
+        """Simulation equivalents spent (module docstring): forward runs 1 each, screening runs their steps
+        over a full run's, tangent runs their wall time over that of a full-length forward run at the mean
+        forward cost per step measured when they ended."""
+        return self.spent
+
+    def cost_info(self) -> dict:
+        """Counts of the search's runs: ``tangent_cost_ratio`` (None without tangent runs), ``n_forward``
+        (screening runs included), ``n_tangent``, ``aborted_runs`` (stopped by the budget guard)."""
+        ratio = self.tangent_ratio
+        return {"tangent_cost_ratio": ratio if np.isfinite(ratio) else None, "n_forward": len(self.forward_times),
+                "n_tangent": len(self.tangent_times), "aborted_runs": self.aborted}
+
+    def tangent_estimate(self, steps: int, nfull: int) -> float:
+        """Conservative cost of a run with tangents of ``steps`` steps (full length ``nfull``): the largest
+        cost per step measured so far, or :data:`TANGENT_PRIOR_PER_PARAMETER` ``n_p + 1`` before any."""
+        per_step = (max(self.tangent_step_costs) if self.tangent_step_costs
+                    else 1.0 + TANGENT_PRIOR_PER_PARAMETER * self.sens.n_p)
+        return per_step * steps / nfull
+
+    def admit(self, cost: float) -> None:
+        """Raise :class:`BudgetExhausted` if a run of (estimated) ``cost`` would take the search beyond its budget."""
+        if self.budget is not None and self.spent + cost > self.budget * (1 + 1e-12):
+            raise BudgetExhausted
 
     def duration(self, p: np.ndarray) -> float:
         """Simulated time at ``p``: a whole number of steps."""
         T = self.t_end(p) if callable(self.t_end) else self.t_end
         return self.h * max(1, int(np.ceil(T / self.h - 1e-9)))
+
+    def _tangent_run(self, p: np.ndarray, T: float, nfull: int, t_stop: float | None, steps: int):
+        """A run with tangents within the budget: stopped (and charged) as soon as its cost projected from
+        its progress exceeds the budget left (the guard against a run slower than its estimate)."""
+        t0 = time.perf_counter()
+        guard = None
+        if self.budget is not None and self.forward_times:
+            allowed = (self.budget - self.spent) * self.step_seconds * nfull  # wall seconds left
+
+            def guard(msg: str) -> None:
+                try:  # "t = a / b s": the fraction done is a over the run's own end
+                    done = float(msg.split("=")[1].split("/")[0]) / (steps * self.h)
+                except (IndexError, ValueError):
+                    return
+                if done > 0 and (time.perf_counter() - t0) / min(done, 1.0) > allowed:
+                    raise BudgetExhausted
+        try:
+            return self.sens.run(p, T, self.h, tangent=True, t_stop=t_stop, progress=guard)
+        except BudgetExhausted:
+            wall = time.perf_counter() - t0
+            self.spent += wall / (self.step_seconds * nfull)
+            self.aborted += 1
+            self.say(f"run with tangents stopped after {wall:.2f} s: its projected cost exceeds the budget left")
+            raise
 
     def evaluate(self, p: np.ndarray, tangent: bool, kind: str, level: float | None = None):
         """``(value, time, s, ds, y)`` at ``p``: true peak of ``s_n``, its time, the samples, their tangents
@@ -186,10 +246,6 @@ class PeakProblem:
         key = np.asarray(p, float).tobytes() + bytes([tangent])
         if key in self._cache:
             return self._cache[key]
-        if self.budget is not None and self.forward_times:
-            ratio = self.tangent_ratio
-            if self.simulations() + (1.0 if not tangent else (ratio if np.isfinite(ratio) else 2.5)) > self.budget:
-                raise BudgetExhausted
         T = self.duration(p)
         nfull = int(round(T / self.h))
         fkey = np.asarray(p, float).tobytes() + bytes([False])
@@ -198,7 +254,13 @@ class PeakProblem:
             s_f = self._cache[fkey][2]
             idx = np.flatnonzero(s_f >= level) % (nfull + 1)
             t_stop = (int(idx.max()) if idx.size else nfull) * self.h
-        r = self.sens.run(p, T, self.h, tangent=tangent, t_stop=t_stop)
+        steps = nfull if t_stop is None else min(nfull, max(1, int(np.ceil(t_stop / self.h - 1e-9))))
+        if self.forward_times or not tangent:
+            self.admit(self.tangent_estimate(steps, nfull) if tangent else 1.0)
+        if tangent:
+            r = self._tangent_run(p, T, nfull, t_stop, steps)
+        else:
+            r = self.sens.run(p, T, self.h, tangent=False)
         if r.t.size < nfull + 1:  # stopped early: pad with the forward run (tangents zero beyond)
             f = self._cache[fkey]
             yf = f[4]
@@ -210,13 +272,16 @@ class PeakProblem:
             steps_run = r.t.size - 1
         (self.tangent_times if tangent else self.forward_times).append(r.wall / max(steps_run, 1))
         if tangent:
-            self.tangent_runs.append((r.wall, nfull))
+            cost = r.wall / (nfull * self.step_seconds) if self.forward_times else 1.0 + self.sens.n_p
+            self.tangent_step_costs.append(cost * nfull / max(steps_run, 1))
+        else:
+            cost = 1.0
+        self.spent += cost
         y = r.y[:, 0]
         s, ds = signed(y, None if r.dy is None else r.dy[:, 0, :], self.sense)
         k = int(np.argmax(s))
         t = float(r.t[k % r.t.size])
         value = float(y[k % r.t.size])
-        cost = r.wall / nfull / self.step_seconds if tangent and self.forward_times else 1.0
         self.log.append(Evaluation(np.array(p, float), value, t, kind, cost))
         self.say(f"{kind:7s} p = [{', '.join(f'{v:.4g}' for v in p)}]: peak {value:.6g} at t = {t:.2f} s"
                  f"{' (with tangents)' if tangent else ''}")
@@ -230,18 +295,19 @@ class PeakProblem:
         """Peak measure at ``p`` of a forward run with the coarser step ``h`` (start screening only: its value
         ranks starts and is never reported; it costs its steps over those of a run with the search's step,
         the cost per step being the same). Logged with ``kind = "screen"``."""
-        if self.budget is not None and self.forward_times and self.simulations() + self.h / h > self.budget:
-            raise BudgetExhausted
         T = self.duration(p)
         n = max(1, int(np.ceil(T / h - 1e-9)))
+        fraction = n * self.h / T
+        self.admit(fraction)
         r = self.sens.run(p, n * h, n * h / n, tangent=False)
         self.forward_times.append(r.wall / n)
-        self.screen_fractions.append(n * self.h / T)
+        self.screen_fractions.append(fraction)
+        self.spent += fraction
         y = r.y[:, 0]
         s, _ = signed(y, None, self.sense)
         k = int(np.argmax(s))
         value = float(y[k % r.t.size])
-        self.log.append(Evaluation(np.array(p, float), value, float(r.t[k % r.t.size]), "screen", self.screen_fractions[-1]))
+        self.log.append(Evaluation(np.array(p, float), value, float(r.t[k % r.t.size]), "screen", fraction))
         self.say(f"screen  p = [{', '.join(f'{v:.4g}' for v in p)}]: peak {value:.6g} (step {h:g} s)")
         return self.peak_measure(value)
 
@@ -344,30 +410,42 @@ def multistart(prob: PeakProblem, names: list[str], lo: np.ndarray, hi: np.ndarr
             prob.budget = total
     best = max((e for e in prob.log if e.kind != "screen"), key=lambda e: prob.peak_measure(e.value))
     return SearchResult(names, best.p, best.value, best.time, start_p, start_value, prob.log, prob.simulations(),
-                        time.perf_counter() - t0, extra={"tangent_cost_ratio": prob.tangent_ratio,
-                                                         "n_forward": len(prob.forward_times),
-                                                         "n_tangent": len(prob.tangent_times)})
+                        time.perf_counter() - t0, extra=prob.cost_info())
 
 
-def gradient_check(prob: PeakProblem, p: np.ndarray, steps: np.ndarray, indices=None) -> float:
-    """Largest relative error of the tangents of the load history against central differences of the same
-    discrete simulation at ``p`` (per parameter: ``max_n |fd - exact| / max_n |exact|``; ``steps`` per
-    parameter, ``indices`` a subset of the parameters, default all)."""
+def gradient_check(prob: PeakProblem, p: np.ndarray, steps: np.ndarray, indices=None) -> dict:
+    """Largest relative error of the tangents of the load history against a fourth-order central difference
+    of the same discrete simulation at ``p`` (per parameter: ``max_n |fd - exact| / max_n |exact|``; ``steps``
+    per parameter, ``indices`` a subset of the parameters, default all).
+
+    The difference is the five-point stencil ``(8 (y(p + h) - y(p - h)) - (y(p + 2h) - y(p - 2h))) / (12 h)``
+    (the Richardson extrapolation of the central differences of steps ``h`` and ``2h``): truncation
+    ``h^4 y^(5) / 30`` instead of the two-point stencil's ``h^2 y''' / 6``, round-off ``1.5 eps |y| / h``.
+    Returns ``{"max_rel_error", "per_parameter", "simulations", "steps", "method"}``; ``simulations``
+    counts the check's own runs (4 forward runs per parameter and one run with tangents at its measured
+    cost), which are not part of the search's."""
     sens = prob.sens
     T = prob.duration(p)
+    nfull = int(round(T / prob.h))
     r = sens.run(p, T, prob.h, tangent=True)
-    err = 0.0
+    unit = prob.step_seconds * nfull if prob.forward_times else r.wall / (1.0 + sens.n_p)
+    runs = r.wall / unit
+    err = {}
     for i in (range(p.size) if indices is None else indices):
-        e = np.zeros(p.size)
-        e[i] = steps[i]
-        fd = (sens.run(p + e, T, prob.h, tangent=False).y[:, 0]
-              - sens.run(p - e, T, prob.h, tangent=False).y[:, 0]) / (2 * steps[i])
+        h = float(steps[i])
+        y = {}
+        for k in (-2, -1, 1, 2):
+            e = np.zeros(p.size)
+            e[i] = k * h
+            y[k] = sens.run(p + e, T, prob.h, tangent=False).y[:, 0]
+            runs += 1.0
+        fd = (8.0 * (y[1] - y[-1]) - (y[2] - y[-2])) / (12.0 * h)
         ex = r.dy[:, 0, i]
         scale = np.abs(ex).max()
-        if scale > 0:
-            err = max(err, float(np.abs(fd - ex).max() / scale))
-    return err
+        err[int(i)] = float(np.abs(fd - ex).max() / scale) if scale > 0 else 0.0
+    return {"max_rel_error": max(err.values(), default=0.0), "per_parameter": err, "simulations": runs,
+            "steps": [float(steps[i]) for i in err], "method": "five-point central difference (fourth order)"}
 
 
-__all__ = ["KAPPA", "L9", "SENSES", "BudgetExhausted", "Evaluation", "PeakProblem", "screening_design", "SearchResult", "gradient_check", "latin_hypercube",
+__all__ = ["KAPPA", "L9", "SENSES", "TANGENT_PRIOR_PER_PARAMETER", "BudgetExhausted", "Evaluation", "PeakProblem", "screening_design", "SearchResult", "gradient_check", "latin_hypercube",
            "local_search", "multistart", "signed"]

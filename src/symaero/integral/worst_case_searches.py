@@ -180,9 +180,7 @@ def tune_1d(prob: PeakProblem, name: str, lo: float, hi: float, n_scan: int = GU
     start = H[k]
     return SearchResult([name], best.p, best.value, best.time, np.array([start]),
                         prob.evaluate(np.array([start]), False, "design")[0], prob.log, prob.simulations(),
-                        _time.perf_counter() - t0, extra={"tangent_cost_ratio": prob.tangent_ratio,
-                                                          "n_forward": len(prob.forward_times),
-                                                          "n_tangent": len(prob.tangent_times)})
+                        _time.perf_counter() - t0, extra=prob.cost_info())
 
 
 def search_gust(point: IntegralTrim, load: str, sense: str, gradient: tuple[float, float], amplitude: float | None,
@@ -339,8 +337,7 @@ def search_rudder(point: IntegralTrim, load: str, sense: str, duration: float, t
         nlp["simulation_equivalents"] = nlp["wall_seconds"] / (prob.step_seconds * round(prob.duration(p0) / step))
         res = SearchResult(names, best.p, best.value, best.time, p0, v0, prob.log,
                            prob.simulations() + nlp["simulation_equivalents"], time.perf_counter() - t_start,
-                           extra={"tangent_cost_ratio": prob.tangent_ratio if prob.tangent_times else None,
-                                  "n_forward": len(prob.forward_times), "n_tangent": len(prob.tangent_times)})
+                           extra=prob.cost_info())
     res.extra.update(trim_value=prob.trim_value, standard_inputs=std, best_standard=best_std,
                      node_times=inputs.node_times.tolist(), step=step, duration=prob.duration(res.worst_p),
                      standard_simulations=len(fprob.forward_times))
