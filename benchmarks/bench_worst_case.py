@@ -1,6 +1,7 @@
 """Worst-case searches on the generic transport against the 63-case grid and the derivative-free search.
 
-``python benchmarks/bench_worst_case.py [--model 1] [--loads a,b,...] [--no-grid] [--nelder-mead] [--gust]
+``python benchmarks/bench_worst_case.py [--model 1] [--loads a,b,...] [--no-grid | --grid-from FILE.json]
+[--nelder-mead] [--gust]
 [--rudder] [--rudder-single-shooting] [--autopilot] [--tangent-ratio] [--out FILE.json]`` (sets
 ``OPENBLAS_NUM_THREADS=1``). Encounter: the gradient search of ``symaero worst-case --over encounter`` (two
 starts, budget 30 simulation equivalents) for each load; the grid of ``symaero envelope``'s encounter set
@@ -53,6 +54,9 @@ def main() -> None:
     ap.add_argument("--file", default="generic_transport")
     ap.add_argument("--loads", default=LOADS)
     ap.add_argument("--no-grid", action="store_true")
+    ap.add_argument("--grid-from", metavar="FILE.json",
+                    help="copy the encounter grid's values from an earlier run of this benchmark (same model and "
+                         "loads) instead of running the 63 cases")
     ap.add_argument("--nelder-mead", action="store_true")
     ap.add_argument("--gust", action="store_true")
     ap.add_argument("--rudder", action="store_true")
@@ -75,7 +79,16 @@ def main() -> None:
                  "states": point.model.state.size, "encounter": {}}
     base = WakeEncounter(d_V=250.0)
     length = float(np.ptp(point.model.surface_points()[:, 0]))
-    if not args.no_grid and not args.no_encounter:
+    if args.grid_from:
+        prev = json.load(open(args.grid_from))
+        if prev.get("model") != args.model:
+            sys.exit(f"--grid-from {args.grid_from}: model {prev.get('model')}, not {args.model}")
+        for ld in loads:
+            g = prev["encounter"].get(ld, {}).get("grid")
+            if g is None:
+                sys.exit(f"--grid-from {args.grid_from}: no grid value of {ld}")
+            out["encounter"].setdefault(ld, {})["grid"] = dict(g, copied_from=args.grid_from)
+    elif not args.no_grid and not args.no_encounter:
         # the 63-case grid by a minimal loop: one forward run per case gives every load
         sens = Sensitivity(point, 3, loads, field=encounter_field(base, 0.0, NAMES))
         tg = time.perf_counter()
@@ -203,6 +216,7 @@ def _search_json(res) -> dict:
             "case": res.extra["case"], "simulations": res.simulations, "wall_seconds": res.wall_seconds,
             "gradient_check": res.extra["gradient_check"], "tangent_cost_ratio": res.extra["tangent_cost_ratio"],
             "n_forward": res.extra["n_forward"], "n_tangent": res.extra["n_tangent"],
+            "aborted_runs": res.extra["aborted_runs"], "starts": res.extra.get("starts"),
             "design_points": res.extra["design_points"], "budget": res.extra["budget"],
             "start": {"value": res.start_value, "parameters": dict(zip(NAMES, res.start_p.tolist()))},
             "loadavg": os.getloadavg()}

@@ -63,6 +63,11 @@ FTOL = (1e-4, 1e-6)
 #: each measured at 0.6-0.9 of a forward evaluation of the stage graph (README, issue 12: 2.94 for 3
 #: parameters on Model 1), so ``1 + n_p`` is above the measured cost
 TANGENT_PRIOR_PER_PARAMETER = 1.0
+#: a restart (:func:`multistart`) needs a design point farther than this (fraction of the box, in the
+#: largest coordinate) from every start and every point the local searches visited: a quarter of the box
+#: is half the spacing of a 3-level design, so a restart is a design point in another cell than the
+#: searched ones
+RESTART_DISTANCE = 0.25
 
 
 @dataclass
@@ -380,37 +385,64 @@ def local_search(prob: PeakProblem, p0: np.ndarray, lo: np.ndarray, hi: np.ndarr
 
 def multistart(prob: PeakProblem, names: list[str], lo: np.ndarray, hi: np.ndarray, starts: int,
                design: np.ndarray | None = None, maxiter: int = 8, polish: int = 4, constraints: tuple = (),
-               design_step: float | None = None, objective_scale: float = OBJECTIVE_SCALE) -> SearchResult:
+               design_step: float | None = None, objective_scale: float = OBJECTIVE_SCALE,
+               restarts: bool = True) -> SearchResult:
     """Forward runs of a design (default: Latin hypercube of ``3 starts`` points), then local searches
-    from the ``starts`` best; the result holds the best true peak met anywhere (at the search's step).
+    from the ``starts`` best (the budget left shared equally by the searches still to run); the result
+    holds the best true peak met anywhere (at the search's step).
 
-    ``design_step``: the design's runs use this coarser step (:meth:`PeakProblem.screen`; ranking only)."""
+    ``design_step``: the design's runs use this coarser step (:meth:`PeakProblem.screen`; ranking only).
+    ``restarts`` (with a budget): budget the local searches left unspent (a search that converges within
+    fewer iterations than its share allows) starts further local searches, from the next design points in
+    rank that lie outside :data:`RESTART_DISTANCE` of every start so far and of every point the searches
+    visited, while the budget admits a start and one run with tangents."""
     t0 = time.perf_counter()
     if design is None:
         design = latin_hypercube(max(3 * starts, 2), lo, hi)
-    if design_step is not None and design_step > prob.h:
-        vals = [prob.screen(p, design_step) for p in design]
-    else:
-        vals = [prob.peak_measure(prob.evaluate(p, False, "design")[0]) for p in design]
-    order = np.argsort(vals)[::-1]
+    vals = np.full(design.shape[0], -np.inf)
+    try:
+        for j, p in enumerate(design):
+            vals[j] = (prob.screen(p, design_step) if design_step is not None and design_step > prob.h
+                       else prob.peak_measure(prob.evaluate(p, False, "design")[0]))
+    except BudgetExhausted:
+        prob.say(f"budget of {prob.budget:g} simulation equivalents reached in the start design")
+    order = [int(i) for i in np.argsort(vals)[::-1] if np.isfinite(vals[i])]
     start_p = design[order[0]]
     start_value = prob.evaluate(start_p, False, "design")[0]
     total = prob.budget
-    chosen = order[:starts]
-    for k, i in enumerate(chosen):
+    span = np.where(hi > lo, hi - lo, 1.0)
+    used: list[np.ndarray] = []
+
+    def far(p: np.ndarray) -> bool:
+        """Outside RESTART_DISTANCE (box-scaled, largest coordinate) of the starts and the searched points."""
+        z = (p - lo) / span
+        seen = used + [(e.p - lo) / span for e in prob.log if e.kind in ("search", "polish")]
+        return all(np.max(np.abs(z - w)) > RESTART_DISTANCE for w in seen)
+
+    n_started = 0
+    for rank, i in enumerate(order):
+        extra = n_started >= starts
+        if extra and (not restarts or total is None):
+            break
+        if extra and not far(design[i]):
+            continue
         if total is not None:
             spent = prob.simulations()
-            if spent + 1.0 > total:
+            nfull = int(round(prob.duration(design[i]) / prob.h))
+            need = 1.0 + (prob.tangent_estimate(nfull, nfull) if extra else 0.0)
+            if spent + need > total:
                 break
-            # the remaining budget shared equally by the remaining local searches
-            prob.budget = spent + (total - spent) / (len(chosen) - k)
+            # the remaining budget shared equally by the remaining (first ``starts``) local searches
+            prob.budget = spent + (total - spent) / max(starts - n_started, 1)
+        used.append((design[i] - lo) / span)
+        n_started += 1
         try:
             local_search(prob, design[i], lo, hi, maxiter, polish, constraints, objective_scale)
         finally:
             prob.budget = total
     best = max((e for e in prob.log if e.kind != "screen"), key=lambda e: prob.peak_measure(e.value))
     return SearchResult(names, best.p, best.value, best.time, start_p, start_value, prob.log, prob.simulations(),
-                        time.perf_counter() - t0, extra=prob.cost_info())
+                        time.perf_counter() - t0, extra=dict(prob.cost_info(), starts=n_started))
 
 
 def gradient_check(prob: PeakProblem, p: np.ndarray, steps: np.ndarray, indices=None) -> dict:
@@ -447,5 +479,5 @@ def gradient_check(prob: PeakProblem, p: np.ndarray, steps: np.ndarray, indices=
             "steps": [float(steps[i]) for i in err], "method": "five-point central difference (fourth order)"}
 
 
-__all__ = ["KAPPA", "L9", "SENSES", "TANGENT_PRIOR_PER_PARAMETER", "BudgetExhausted", "Evaluation", "PeakProblem", "screening_design", "SearchResult", "gradient_check", "latin_hypercube",
+__all__ = ["KAPPA", "L9", "SENSES", "RESTART_DISTANCE", "TANGENT_PRIOR_PER_PARAMETER", "BudgetExhausted", "Evaluation", "PeakProblem", "screening_design", "SearchResult", "gradient_check", "latin_hypercube",
            "local_search", "multistart", "signed"]

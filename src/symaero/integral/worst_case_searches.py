@@ -35,13 +35,21 @@ from .sensitivity import Sensitivity
 from .simulate import WAKE_VORTEX_STEP
 from .worst_case import PeakProblem, SearchResult, gradient_check, local_search, multistart, screening_design
 
-#: central-difference steps of the gradient check, per parameter kind (user units). The outputs are
-#: smooth in the encounter and rudder parameters; truncation O(step^2 y''') and round-off eps |y| / step
-#: balance near 1e-3 for loads of order 1e6 with derivatives of order 1e4-1e6 per unit (measured errors
-#: 1e-8-1e-6). In H the history is piecewise smooth: the gust rate's corner at a panel's trailing edge
-#: (s = 2H) crosses a stage time inside the difference's interval with probability ~ n_panels x stages
-#: x 2 step / (V h) (430 panels, 4 stages, h = 2 H_min/V/20: ~0.4 at 1e-4 m, where Model 1 measured
-#: 1.1e-4 once), so its step is 1e-6 m (probability ~4e-3; round-off eps |y| / (step |y'|) ~ 2e-8)
+#: steps of the gradient check's five-point central difference (:func:`~.worst_case.gradient_check`), per
+#: parameter kind (user units). The outputs are smooth in the encounter and rudder parameters. Measured at
+#: the Model-1 fin-root bending optimum (A30E-5H-09, the worst check before: 7.8e-6) against the exact
+#: tangents, steps 4e-2 ... 1e-5: the two-point difference's error is truncation, h^2 y'''/6, falling
+#: by 4 per halving (Psi_V: 3.1e-3 at 2e-2, 7.8e-6 at 1e-3, 7.8e-8 at 1e-4) down to the round-off floor
+#: eps |y| / (h |y'|) ~ 1e-8 below 1e-4; the five-point stencil at 1e-3 gives 1.7e-10 (Psi_V),
+#: 1.7e-10 (gamma_V), 8.8e-11 (Dz_V), its truncation h^4 y^(5)/30 and round-off balanced near 1e-3; at the
+#: Model-4 HTP-root bending optimum (A30E-5H001, 5.6e-6 before) the same: two-point 5.6e-6 (Psi_V), five-point
+#: 2.2e-10 (Psi_V), 2.1e-10 (gamma_V).
+#: The issue's tolerance 1e-6 on a smooth output is thus four orders above the difference's own error at
+#: these steps: the check measures the tangents (which agree to ~1e-10), not the difference formula.
+#: In H the history is piecewise smooth: the gust rate's corner at a panel's trailing edge
+#: (s = 2H) crosses a stage time inside the difference's interval (4 h wide) with probability ~ n_panels
+#: x stages x 4 step / (V h) (430 panels, 4 stages, h = 2 H_min/V/20: ~0.8 at 1e-4 m, where Model 1 measured
+#: 1.1e-4 once), so its step is 1e-6 m (probability ~8e-3; round-off eps |y| / (step |y'|) ~ 2e-8)
 CHECK_STEPS = {"psi_v_deg": 1e-3, "gamma_v_deg": 1e-3, "dz_v_m": 1e-3, "d_v_m": 1e-3, "age_s": 1e-2,
                "gradient_m": 1e-6, "node_deg": 1e-3}
 
