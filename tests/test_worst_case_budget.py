@@ -19,7 +19,8 @@ from symaero.integral.worst_case import BudgetExhausted, PeakProblem, gradient_c
 
 class FakeSensitivity:
     """``y(t; p) = exp(-(t - 1 - p_0)^2 / 0.1) (1 - (p_1 - 0.3)^2)`` over ``[0, t_end]`` (two parameters):
-    smooth, with its peak at ``p_1 = 0.3``; a forward run sleeps ``forward`` seconds, a run with tangents
+    smooth, with its peak at ``p_1 = 0.3``; a forward run of 300 steps sleeps ``forward`` seconds (a fifth
+    fixed, the rest per step), a run with tangents
     ``tangent`` seconds in ten slices, calling ``progress`` after each like the real integrator."""
 
     n_p = 2
@@ -47,7 +48,7 @@ class FakeSensitivity:
             dy = np.stack([g * a * 2 * (t - 1.0 - p[0]) / 0.1, g * (-2 * (p[1] - 0.3))], axis=1)[:, None, :]
         else:
             self.runs["forward"] += 1
-            time.sleep(self.forward)
+            time.sleep(self.forward * (0.2 + 0.8 * nrun / 300))  # a fixed part and one per step (300 steps)
         return SensitivityResult(t, y, dy, ["y"], time.perf_counter() - t0)
 
 

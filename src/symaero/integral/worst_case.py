@@ -163,11 +163,12 @@ class PeakProblem:
         self.trim_value = trim_value
         self.say = progress or (lambda msg: None)
         self.log: list[Evaluation] = []
-        self.forward_times: list[float] = []   # wall seconds per step of the forward runs
+        self.forward_times: list[float] = []   # wall seconds per step of the forward runs (search step)
         self.tangent_times: list[float] = []   # wall seconds per step of the tangent runs
         self.tangent_step_costs: list[float] = []  # each tangent run's cost per step over the forward one's then
         self._cache: dict[bytes, tuple] = {}
         self.screen_fractions: list[float] = []  # steps of each screening run over those of a full run
+        self.screen_costs: list[float] = []  # each screening run's measured cost, simulation equivalents
         #: simulation equivalents after which no new run starts (:meth:`admit`); None: no limit
         self.budget = budget
         #: simulation equivalents spent: the sum of every run's cost, fixed when the run ends
@@ -177,7 +178,7 @@ class PeakProblem:
 
     @property
     def step_seconds(self) -> float:
-        """Measured cost of one step of a forward simulation (mean over the forward runs)."""
+        """Measured cost of one step of a forward simulation with the search's step (mean over those runs)."""
         return float(np.mean(self.forward_times)) if self.forward_times else float("nan")
 
     @property
@@ -195,9 +196,12 @@ class PeakProblem:
 
     def cost_info(self) -> dict:
         """Counts of the search's runs: ``tangent_cost_ratio`` (None without tangent runs), ``n_forward``
-        (screening runs included), ``n_tangent``, ``aborted_runs`` (stopped by the budget guard)."""
+        (at the search's step), ``n_screen`` (coarse-step screening runs) and their cost ``screen_simulations``,
+        ``n_tangent``, ``aborted_runs`` (stopped by the budget guard)."""
         ratio = self.tangent_ratio
         return {"tangent_cost_ratio": ratio if np.isfinite(ratio) else None, "n_forward": len(self.forward_times),
+                "n_screen": len(self.screen_fractions),
+                "screen_simulations": float(sum(self.screen_costs)),
                 "n_tangent": len(self.tangent_times), "aborted_runs": self.aborted}
 
     def tangent_estimate(self, steps: int, nfull: int) -> float:
@@ -260,8 +264,7 @@ class PeakProblem:
             idx = np.flatnonzero(s_f >= level) % (nfull + 1)
             t_stop = (int(idx.max()) if idx.size else nfull) * self.h
         steps = nfull if t_stop is None else min(nfull, max(1, int(np.ceil(t_stop / self.h - 1e-9))))
-        if self.forward_times or not tangent:
-            self.admit(self.tangent_estimate(steps, nfull) if tangent else 1.0)
+        self.admit(self.tangent_estimate(steps, nfull) if tangent else 1.0)
         if tangent:
             r = self._tangent_run(p, T, nfull, t_stop, steps)
         else:
@@ -298,21 +301,31 @@ class PeakProblem:
 
     def screen(self, p: np.ndarray, h: float) -> float:
         """Peak measure at ``p`` of a forward run with the coarser step ``h`` (start screening only: its value
-        ranks starts and is never reported; it costs its steps over those of a run with the search's step,
-        the cost per step being the same). Logged with ``kind = "screen"``."""
+        ranks starts and is never reported). It costs its measured wall time over that of a full forward run
+        at the search's step (a coarse-step run's cost per step is not the same: fixed costs per run, fewer
+        steps to share them), so the first screening of a search runs ``p`` at the search's step first (a
+        logged ``design`` evaluation) to measure that unit; the budget check estimates a screening run by
+        the largest cost per step measured so far (a full run before any). Logged with
+        ``kind = "screen"``."""
+        if not self.forward_times:
+            self.evaluate(p, False, "design")
         T = self.duration(p)
+        nfull = int(round(T / self.h))
         n = max(1, int(np.ceil(T / h - 1e-9)))
         fraction = n * self.h / T
-        self.admit(fraction)
+        # estimate: the largest cost per step measured so far, before any a full run (fewer steps never cost more)
+        self.admit(fraction * max(c / f for c, f in zip(self.screen_costs, self.screen_fractions))
+                   if self.screen_costs else 1.0)
         r = self.sens.run(p, n * h, n * h / n, tangent=False)
-        self.forward_times.append(r.wall / n)
+        cost = r.wall / (self.step_seconds * nfull)
         self.screen_fractions.append(fraction)
-        self.spent += fraction
+        self.screen_costs.append(cost)
+        self.spent += cost
         y = r.y[:, 0]
         s, _ = signed(y, None, self.sense)
         k = int(np.argmax(s))
         value = float(y[k % r.t.size])
-        self.log.append(Evaluation(np.array(p, float), value, float(r.t[k % r.t.size]), "screen", fraction))
+        self.log.append(Evaluation(np.array(p, float), value, float(r.t[k % r.t.size]), "screen", cost))
         self.say(f"screen  p = [{', '.join(f'{v:.4g}' for v in p)}]: peak {value:.6g} (step {h:g} s)")
         return self.peak_measure(value)
 
@@ -386,12 +399,15 @@ def local_search(prob: PeakProblem, p0: np.ndarray, lo: np.ndarray, hi: np.ndarr
 def multistart(prob: PeakProblem, names: list[str], lo: np.ndarray, hi: np.ndarray, starts: int,
                design: np.ndarray | None = None, maxiter: int = 8, polish: int = 4, constraints: tuple = (),
                design_step: float | None = None, objective_scale: float = OBJECTIVE_SCALE,
-               restarts: bool = True) -> SearchResult:
+               restarts: bool = True,
+               refine: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None) -> SearchResult:
     """Forward runs of a design (default: Latin hypercube of ``3 starts`` points), then local searches
     from the ``starts`` best (the budget left shared equally by the searches still to run); the result
     holds the best true peak met anywhere (at the search's step).
 
     ``design_step``: the design's runs use this coarser step (:meth:`PeakProblem.screen`; ranking only).
+    ``refine(design, values) -> points``: a second stage of the design, chosen from the first's screened
+    peak measures (run the same way, ranked together with the first).
     ``restarts`` (with a budget): budget the local searches left unspent (a search that converges within
     fewer iterations than its share allows) starts further local searches, from the next design points in
     rank that lie outside :data:`RESTART_DISTANCE` of every start so far and of every point the searches
@@ -399,16 +415,28 @@ def multistart(prob: PeakProblem, names: list[str], lo: np.ndarray, hi: np.ndarr
     t0 = time.perf_counter()
     if design is None:
         design = latin_hypercube(max(3 * starts, 2), lo, hi)
-    vals = np.full(design.shape[0], -np.inf)
-    try:
-        for j, p in enumerate(design):
-            vals[j] = (prob.screen(p, design_step) if design_step is not None and design_step > prob.h
-                       else prob.peak_measure(prob.evaluate(p, False, "design")[0]))
-    except BudgetExhausted:
-        prob.say(f"budget of {prob.budget:g} simulation equivalents reached in the start design")
+    def run_design(points: np.ndarray) -> np.ndarray:
+        v = np.full(points.shape[0], -np.inf)
+        try:
+            for j, p in enumerate(points):
+                v[j] = (prob.screen(p, design_step) if design_step is not None and design_step > prob.h
+                        else prob.peak_measure(prob.evaluate(p, False, "design")[0]))
+        except BudgetExhausted:
+            prob.say(f"budget of {prob.budget:g} simulation equivalents reached in the start design")
+        return v
+
+    vals = run_design(design)
+    if refine is not None and np.all(np.isfinite(vals)):
+        more = refine(design, vals)
+        if more.size:
+            design, vals = np.vstack([design, more]), np.concatenate([vals, run_design(more)])
     order = [int(i) for i in np.argsort(vals)[::-1] if np.isfinite(vals[i])]
     start_p = design[order[0]]
-    start_value = prob.evaluate(start_p, False, "design")[0]
+    try:
+        start_value = prob.evaluate(start_p, False, "design")[0]
+    except BudgetExhausted:  # no budget left beyond the design: its best run at the search's step
+        e0 = max((e for e in prob.log if e.kind != "screen"), key=lambda e: prob.peak_measure(e.value))
+        start_p, start_value, order = e0.p, e0.value, []
     total = prob.budget
     span = np.where(hi > lo, hi - lo, 1.0)
     used: list[np.ndarray] = []

@@ -62,16 +62,29 @@ def _trim_value(point: IntegralTrim, load: str) -> float:
 #: Model 1) and of a gust tuning (15)
 ENCOUNTER_BUDGET = 30.0
 GUST_BUDGET = 15.0
-#: step of the encounter's start screening: four times the search's 0.01 s (a quarter of a simulation per
-#: run; ranking only). Measured on the generic transport's Model 1 over the 27-point 3-level grid for seven
-#: root loads: peaks within 13 % of the 0.01 s ones, rank correlation >= 0.977 (at 0.02 s: 2.7 %, >= 0.997),
-#: one load's best point different, which the second start covers
+#: step of the encounter's start screening: four times the search's 0.01 s (ranking only). Measured on the
+#: generic transport over the 105-point grid Psi_V 30..90 step 10 x gamma_V -5/0/5 x Dz_V -10..10 step 5 for
+#: seven root loads: a run costs 0.26 simulations on Model 1, 0.22 on Model 4 (fixed costs per run: more than
+#: the step fraction 1/4 on the rigid model), peaks within 13 % of the 0.01 s ones; the best screened point
+#: or the second is the best at 0.01 s (or within 0.3 %) for 13 of the 14 loads. At eight times the step
+#: (0.15 / 0.12 simulations) Model 4's ranking breaks down (HTP-root bending: the second-best screened
+#: point at 0.43 of the best at 0.01 s)
 SCREEN_STEP = 4 * WAKE_VORTEX_STEP
 #: screening levels per encounter parameter (default 3): the vertical offset Dz_V at 5 (-10, -5, 0, 5, 10 m
 #: in the default box). A vortex core passing at the tailplane's height makes narrow ridges in Dz_V: on
 #: Model 1 the HTP-root bending reaches -1001 kN at Dz_V = 5.3 m (the Nelder-Mead baseline, whose start grid
 #: has Dz_V = -5/0/5), against -765 kN over the envelope's 63 cases (Dz_V = -10/0/10)
 SCREEN_LEVELS = {"dz_v_m": 5}
+#: second screening stage in the crossing angle: Psi_V at the envelope's spacing (10 deg) for the
+#: :data:`REFINE_COMBOS` best (gamma_V, Dz_V) pairs of the first stage (by their best screened peak over its
+#: Psi_V levels). The peak is multimodal in Psi_V (each core passage over a lifting surface is a maximum):
+#: the Model-4 screening profiles have up to four local maxima 10-20 deg apart, and its 3-level Psi_V
+#: stage alone (30/60/90) started below the grid for the wing-root shear (grid best at Psi_V 40) and the
+#: port HTP-root bending (50). Measured over the 14 loads (Models 1, 4): with the 4 best pairs refined the
+#: best or second-best screened point is at least the 63-case grid's best (or within 0.3 %) for all; with 3
+#: pairs one load (Model-4 port HTP, its pair ranked fourth) starts 9.5 % below it
+REFINE_SPACING = {"psi_v_deg": 10.0}
+REFINE_COMBOS = 4
 #: local searches of an encounter search (from the two best screening points, the budget shared): on Model 1
 #: one start stayed in the crossing angle's nearer local maximum for the wing-root shear (Psi_V 58 deg,
 #: 763 kN against the grid's 825 kN at 80 deg), the second start (Psi_V 90 deg) reached 859 kN
@@ -89,8 +102,9 @@ def search_encounter(point: IntegralTrim, load: str, sense: str, bounds: dict[st
     the others as in ``base``.
 
     Forward-only screening of :func:`~.worst_case.screening_design` (the grid of :data:`SCREEN_LEVELS` levels
-    for up to three parameters: 45 points for the default three, at least ``3 starts`` points) with the step
-    :data:`SCREEN_STEP` (a quarter of a simulation each),
+    for up to three parameters: 45 points for the default three, at least ``3 starts`` points) and of its
+    refinement in Psi_V (:func:`refinement`: 16 points for the default box) with the step
+    :data:`SCREEN_STEP` (about a quarter of a simulation each),
     then two-phase SLSQP (:func:`~.worst_case.local_search`) from the ``starts`` best, within ``budget``
     simulation equivalents (None: no limit; shared equally by the local searches). The result is the best
     true peak (search step) met."""
@@ -103,16 +117,43 @@ def search_encounter(point: IntegralTrim, load: str, sense: str, bounds: dict[st
     dur = lambda p: encounter_of(base, names, p).suggested_duration(point.trim.speed, length)  # noqa: E731
     prob = PeakProblem(sens, dur, WAKE_VORTEX_STEP, sense, _trim_value(point, load), progress, budget)
     design = screening_design(lo, hi, 3 * starts, [SCREEN_LEVELS.get(n, 3) for n in names])
+    refine = refinement(names, lo, hi)
     res = multistart(prob, names, lo, hi, starts, design, maxiter, polish, design_step=SCREEN_STEP,
-                     objective_scale=objective_scale)
+                     objective_scale=objective_scale, refine=refine)
     res.extra.update(trim_value=prob.trim_value, duration=prob.duration(res.worst_p), step=prob.h, budget=budget,
-                     design_points=int(design.shape[0]))
+                     design_points=int(sum(e.kind == "screen" for e in res.log)))
     if check:
         res.extra["gradient_check"] = gradient_check(prob, res.worst_p, np.array([CHECK_STEPS[n] for n in names]))
     res.extra["case"] = encounter_of(base, names, res.worst_p).case_key
     res.extra["fixed"] = {n: encounter_value(base, n) for n in ("psi_v_deg", "gamma_v_deg", "dz_v_m", "d_v_m", "age_s")
                           if n not in names}
     return res, sens
+
+
+def refinement(names: list[str], lo: np.ndarray, hi: np.ndarray):
+    """The second screening stage of an encounter search (:data:`REFINE_SPACING`, :data:`REFINE_COMBOS`):
+    ``refine(design, values) -> points`` for :func:`~.worst_case.multistart`, or None if no searched
+    parameter is refined (or its first-stage levels already have that spacing)."""
+    ks = [k for k, n in enumerate(names) if n in REFINE_SPACING and hi[k] > lo[k]]
+    if not ks:
+        return None
+    k = ks[0]
+    levels = np.linspace(lo[k], hi[k], max(3, int(round((hi[k] - lo[k]) / REFINE_SPACING[names[k]])) + 1))
+
+    def refine(design: np.ndarray, values: np.ndarray) -> np.ndarray:
+        others = np.delete(design, k, axis=1)
+        pairs, inverse = np.unique(others, axis=0, return_inverse=True)
+        best = np.full(pairs.shape[0], -np.inf)
+        np.maximum.at(best, inverse.ravel(), values)
+        new = []
+        for j in np.argsort(best)[::-1][:REFINE_COMBOS]:
+            have = design[inverse.ravel() == j, k]
+            for v in levels:
+                if not np.any(np.isclose(have, v)):
+                    new.append(np.insert(pairs[j], k, v))
+        return np.array(new).reshape(-1, design.shape[1])
+
+    return refine
 
 
 def design_gust_amplitude(altitude: float, F_g: float):
@@ -373,5 +414,5 @@ def search_rudder(point: IntegralTrim, load: str, sense: str, duration: float, t
 
 
 __all__ = ["CHECK_STEPS", "ENCOUNTER_BUDGET", "ENCOUNTER_OBJECTIVE_SCALE", "ENCOUNTER_STARTS", "GUST_BUDGET",
-           "RESIMULATION_TOL", "SCREEN_LEVELS", "SCREEN_STEP", "design_gust_amplitude", "search_encounter",
+           "REFINE_COMBOS", "REFINE_SPACING", "RESIMULATION_TOL", "SCREEN_LEVELS", "SCREEN_STEP", "design_gust_amplitude", "refinement", "search_encounter",
            "search_gust", "search_rudder", "sense_peak", "standard_rudder_inputs", "tune_1d"]
