@@ -25,15 +25,17 @@ with a coarser step (:meth:`PeakProblem.screen`: ranking only, never reported), 
 best points start local searches.
 
 Costs are counted in simulation equivalents, each run's cost fixed when it ends: every forward
-simulation is 1, a screening run its steps over those of a full run, a run with tangents its measured
-wall time over that of a full-length forward run (the mean forward cost per step measured so far,
-times the steps of the full-length run: a tangent run stopped at the last sample that matters costs
-less). A ``budget`` is a hard limit (:meth:`PeakProblem.admit`): a run starts only if the cost spent
-plus the run's estimated cost stays within it, the estimate of a tangent run being the largest cost per
-step measured so far (``1 + n_p`` before the first, :data:`TANGENT_PRIOR_PER_PARAMETER`) times its steps; a tangent run that turns
-out slower than its estimate is stopped as soon as its projected cost would exceed what is left (its
-time so far is charged, its result dropped). Runs of the central-difference gradient check
-(:func:`gradient_check`) are outside the search and counted on their own.
+simulation at the search's step is 1; a coarse-step screening run and a run with tangents cost their
+measured wall time over that of a full-length forward run (the mean forward cost per step measured so
+far, times the steps of the full-length run: a tangent run stopped at the last sample that matters
+costs less). A ``budget`` is a hard limit (:meth:`PeakProblem.admit`): a run starts only if the cost
+spent plus the run's estimated cost stays within it, the estimate being the largest cost per step
+measured so far for its kind of run times its steps (before the first: a full run for a screening run,
+``1 + n_p`` simulations for a run with tangents, :data:`TANGENT_PRIOR_PER_PARAMETER`); a run with
+tangents that turns out slower than its estimate is stopped as soon as its cost projected from its
+progress would exceed what is left (its time so far is charged, its result dropped). Runs of the
+central-difference gradient check (:func:`gradient_check`) are outside the search and counted on their
+own.
 """
 
 from __future__ import annotations
@@ -189,9 +191,9 @@ class PeakProblem:
         return float(np.mean(self.tangent_times)) / self.step_seconds
 
     def simulations(self) -> float:
-        """Simulation equivalents spent (module docstring): forward runs 1 each, screening runs their steps
-        over a full run's, tangent runs their wall time over that of a full-length forward run at the mean
-        forward cost per step measured when they ended."""
+        """Simulation equivalents spent (module docstring): forward runs 1 each, screening runs and tangent
+        runs their wall time over that of a full-length forward run at the mean forward cost per step
+        measured when they ended."""
         return self.spent
 
     def cost_info(self) -> dict:
@@ -415,6 +417,7 @@ def multistart(prob: PeakProblem, names: list[str], lo: np.ndarray, hi: np.ndarr
     t0 = time.perf_counter()
     if design is None:
         design = latin_hypercube(max(3 * starts, 2), lo, hi)
+
     def run_design(points: np.ndarray) -> np.ndarray:
         v = np.full(points.shape[0], -np.inf)
         try:
@@ -448,7 +451,7 @@ def multistart(prob: PeakProblem, names: list[str], lo: np.ndarray, hi: np.ndarr
         return all(np.max(np.abs(z - w)) > RESTART_DISTANCE for w in seen)
 
     n_started = 0
-    for rank, i in enumerate(order):
+    for i in order:
         extra = n_started >= starts
         if extra and (not restarts or total is None):
             break
