@@ -134,6 +134,33 @@ def test_screening_design_levels_and_the_orthogonal_array():
     assert screening_design(np.array([30.0, 0.0]), np.array([90.0, 0.0])).shape == (3, 2)
 
 
+def test_psi_refinement_adds_the_envelope_levels_at_the_best_pairs():
+    # second screening stage: Psi_V every 10 deg (the envelope's levels) in the bracket of the best
+    # first-stage level, for the REFINE_COMBOS best (gamma_V, Dz_V) pairs of the first stage (ranked by
+    # their best screened value over Psi_V)
+    from symaero.integral.worst_case import screening_design
+    from symaero.integral.worst_case_searches import REFINE_COMBOS, refinement
+
+    lo, hi = np.array([30.0, -5.0, -10.0]), np.array([90.0, 5.0, 10.0])
+    X = screening_design(lo, hi, 0, [3, 3, 5])
+    # a value landscape whose best pairs are known, each with its best Psi_V level at 60 deg:
+    # v = -|gamma - 5| - |Dz - 5| / 5 - 1e-3 |Psi - 60|
+    refine = refinement(["psi_v_deg", "gamma_v_deg", "dz_v_m"], lo, hi)
+    v = -np.abs(X[:, 1] - 5.0) - np.abs(X[:, 2] - 5.0) / 5.0 - 1e-3 * np.abs(X[:, 0] - 60.0)
+    new = refine(X, v)
+    assert new.shape == (4 * REFINE_COMBOS, 3)  # the bracket of 60 deg: 40, 50, 70, 80
+    assert set(np.unique(new[:, 0])) == {40.0, 50.0, 70.0, 80.0}
+    pairs = {tuple(r) for r in new[:, 1:]}
+    # pair values 0 (5, 5), -1 (5, 0) and (5, 10), -2 (5, -5), -3 (5, -10), -5 (0, 5), ...
+    assert pairs == {(5.0, 5.0), (5.0, 0.0), (5.0, 10.0), (5.0, -5.0)}
+    assert not any(np.all(np.isclose(X, r), axis=1).any() for r in new)  # only levels not screened yet
+    # best level at the box's end (90 deg): its bracket 60-90 gets 70 and 80 only
+    new = refine(X, v + 1e-1 * X[:, 0])
+    assert new.shape == (2 * REFINE_COMBOS, 3) and set(np.unique(new[:, 0])) == {70.0, 80.0}
+    # nothing to refine when Psi_V is fixed
+    assert refinement(["gamma_v_deg", "dz_v_m"], lo[1:], hi[1:]) is None
+
+
 def test_gust_and_lag_tangents_equal_central_differences(unsteady):
     # gust gradient and amplitude on the model with UVLM lag states (the tangent's lag algebra and W solve)
     sens = Sensitivity(unsteady, 2, ["wing_y2p79_My", "n_z"], inputs=gust_input(unsteady, None), gust_tangents=True)
@@ -250,6 +277,9 @@ def test_cli_encounter_contract(tmp_path):
     assert set(d["worst"]["parameters"]) >= {"psi_v_deg", "gamma_v_deg", "dz_v_m"}
     assert d["worst"]["case"].startswith("A90E00H")
     assert d["gradient_check"]["max_rel_error"] < 1e-6
+    # the check's own runs are counted apart from the search's (four forward runs per parameter + one with tangents)
+    assert d["gradient_check"]["simulations"] >= 4 * len(d["searched"])
+    assert set(d["gradient_check"]["per_parameter"]) == set(d["searched"])
     assert d["worst"]["value"] >= d["start"]["value"]
     # the envelope's LQR autopilot as state feedback, ideal actuators said in the JSON
     assert d["autopilot"]["mode"] == "on" and d["autopilot"]["kind"] == "lqr" and d["autopilot"]["actuators"] == "ideal"

@@ -6,8 +6,9 @@ Each builds the parameterised case (:mod:`.parameterised`), the exact-gradient p
 
 * :func:`search_encounter`: Psi_V, gamma_V, Dz_V (optionally d_V and the wake age) in bounds; every
   simulation runs to the encounter's suggested duration (whole steps of 0.01 s, the default step of
-  ``simulate --input wake-vortex``); a 3 x 3 x 5 start grid screened at four times the step, two local
-  searches, within :data:`ENCOUNTER_BUDGET` simulation equivalents;
+  ``simulate --input wake-vortex``); a 3 x 3 x 5 start grid and its refinement in Psi_V (the envelope's
+  10 deg levels at the four best (gamma_V, Dz_V) pairs) screened at four times the step, two local
+  searches (more if budget is left), within :data:`ENCOUNTER_BUDGET` simulation equivalents;
 * :func:`search_gust`: the gradient H of the 1-cos gust (fixed amplitude or the CS-25.341 design gust
   ``U_ds(H)``), one step for all H (``2 H_min / V / 20``, the default step of the shortest gust), by
   :func:`tune_1d` (scan, bracket, Newton-secant on the exact derivative) within :data:`GUST_BUDGET`, and
@@ -77,12 +78,12 @@ SCREEN_STEP = 4 * WAKE_VORTEX_STEP
 SCREEN_LEVELS = {"dz_v_m": 5}
 #: second screening stage in the crossing angle: Psi_V at the envelope's spacing (10 deg) for the
 #: :data:`REFINE_COMBOS` best (gamma_V, Dz_V) pairs of the first stage (by their best screened peak over its
-#: Psi_V levels). The peak is multimodal in Psi_V (each core passage over a lifting surface is a maximum):
+#: Psi_V levels; the new levels fill the bracket of the pair's best level, :func:`refinement`). The peak is multimodal in Psi_V (each core passage over a lifting surface is a maximum):
 #: the Model-4 screening profiles have up to four local maxima 10-20 deg apart, and its 3-level Psi_V
 #: stage alone (30/60/90) started below the grid for the wing-root shear (grid best at Psi_V 40) and the
-#: port HTP-root bending (50). Measured over the 14 loads (Models 1, 4): with the 4 best pairs refined the
-#: best or second-best screened point is at least the 63-case grid's best (or within 0.3 %) for all; with 3
-#: pairs one load (Model-4 port HTP, its pair ranked fourth) starts 9.5 % below it
+#: port HTP-root bending (50). Measured over the 14 loads (Models 1, 4; 8-16 new points): with the 4 best
+#: pairs refined the best or second-best screened point is at least the 63-case grid's best (or within
+#: 0.3 %) for all; with 3 pairs one load (Model-4 port HTP, its pair ranked fourth) starts 9.5 % below it
 REFINE_SPACING = {"psi_v_deg": 10.0}
 REFINE_COMBOS = 4
 #: local searches of an encounter search (from the two best screening points, the budget shared): on Model 1
@@ -90,8 +91,12 @@ REFINE_COMBOS = 4
 #: 763 kN against the grid's 825 kN at 80 deg), the second start (Psi_V 90 deg) reached 859 kN
 ENCOUNTER_STARTS = 2
 #: objective scale of the encounter's local searches (:data:`~.worst_case.OBJECTIVE_SCALE`): SLSQP's first
-#: step a third of the box's size instead of about all of it (fewer line-search runs at the box's corners)
-ENCOUNTER_OBJECTIVE_SCALE = 0.3
+#: step about a tenth of the box (6 deg in Psi_V), the refined start design's spacing, instead of about all
+#: of it: the starts lie near their optima now, and each line-search point a first step overshoots costs a
+#: simulation. Measured (budget 30, the refined design): 0.1 against 0.3 gave Model-1 HTP-root bending
+#: +19.6 % / +18.4 % over the grid, fin-root bending +10.6 % / +3.0 %, Model-4 wing-root shear +8.8 % / +8.3 %,
+#: port HTP-root bending +0.0 % / +0.9 %
+ENCOUNTER_OBJECTIVE_SCALE = 0.1
 
 
 def search_encounter(point: IntegralTrim, load: str, sense: str, bounds: dict[str, tuple[float, float]],
@@ -103,7 +108,7 @@ def search_encounter(point: IntegralTrim, load: str, sense: str, bounds: dict[st
 
     Forward-only screening of :func:`~.worst_case.screening_design` (the grid of :data:`SCREEN_LEVELS` levels
     for up to three parameters: 45 points for the default three, at least ``3 starts`` points) and of its
-    refinement in Psi_V (:func:`refinement`: 16 points for the default box) with the step
+    refinement in Psi_V (:func:`refinement`: 8-16 points for the default box) with the step
     :data:`SCREEN_STEP` (about a quarter of a simulation each),
     then two-phase SLSQP (:func:`~.worst_case.local_search`) from the ``starts`` best, within ``budget``
     simulation equivalents (None: no limit; shared equally by the local searches). The result is the best
@@ -133,7 +138,10 @@ def search_encounter(point: IntegralTrim, load: str, sense: str, bounds: dict[st
 def refinement(names: list[str], lo: np.ndarray, hi: np.ndarray):
     """The second screening stage of an encounter search (:data:`REFINE_SPACING`, :data:`REFINE_COMBOS`):
     ``refine(design, values) -> points`` for :func:`~.worst_case.multistart`, or None if no searched
-    parameter is refined (or its first-stage levels already have that spacing)."""
+    parameter is refined. For each of the best pairs the new levels fill the bracket of the pair's best
+    first-stage level (between its neighbouring first-stage levels: 40, 50 deg for a best at 30 deg,
+    40 ... 80 for 60 deg in the default box), where the pair's peak over the refined parameter lies
+    unless it has several maxima there."""
     ks = [k for k, n in enumerate(names) if n in REFINE_SPACING and hi[k] > lo[k]]
     if not ks:
         return None
@@ -147,9 +155,13 @@ def refinement(names: list[str], lo: np.ndarray, hi: np.ndarray):
         np.maximum.at(best, inverse.ravel(), values)
         new = []
         for j in np.argsort(best)[::-1][:REFINE_COMBOS]:
-            have = design[inverse.ravel() == j, k]
+            rows = inverse.ravel() == j
+            have = np.sort(design[rows, k])
+            # the bracket of the pair's best first-stage level: between its neighbouring first-stage levels
+            b = int(np.searchsorted(have, design[rows, k][int(np.argmax(values[rows]))]))
+            a, c = have[max(b - 1, 0)], have[min(b + 1, have.size - 1)]
             for v in levels:
-                if not np.any(np.isclose(have, v)):
+                if a - 1e-9 <= v <= c + 1e-9 and not np.any(np.isclose(have, v)):
                     new.append(np.insert(pairs[j], k, v))
         return np.array(new).reshape(-1, design.shape[1])
 
