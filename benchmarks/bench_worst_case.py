@@ -1,10 +1,11 @@
 """Worst-case searches on the generic transport against the 63-case grid and the derivative-free search.
 
 ``python benchmarks/bench_worst_case.py [--model 1] [--loads a,b,...] [--no-grid | --grid-from FILE.json]
-[--nelder-mead] [--gust]
+[--update] [--nelder-mead] [--gust]
 [--rudder] [--rudder-single-shooting] [--autopilot] [--tangent-ratio] [--out FILE.json]`` (sets
 ``OPENBLAS_NUM_THREADS=1``). Encounter: the gradient search of ``symaero worst-case --over encounter`` (two
-starts, budget 30 simulation equivalents) for each load; the grid of ``symaero envelope``'s encounter set
+starts and restarts, budget 30 simulation equivalents, a hard limit; its gradient check's runs apart) for each
+load; the grid of ``symaero envelope``'s encounter set
 (Psi_V 30...90 step 10, gamma_V -5/0/5, Dz_V -10/0/10, d_V 250 m; one forward run gives every load's
 history, so the grid costs 63 simulations for all loads) by a minimal loop; optionally the previous
 bounded Nelder-Mead from the best of a 27-point grid (``analyses/worst_case_encounter.py``: scipy's
@@ -54,6 +55,9 @@ def main() -> None:
     ap.add_argument("--file", default="generic_transport")
     ap.add_argument("--loads", default=LOADS)
     ap.add_argument("--no-grid", action="store_true")
+    ap.add_argument("--update", action="store_true",
+                    help="start from the --out file's content and replace only what this run measures (keeps the "
+                         "grid values with --no-grid, and the gust, rudder and tangent-ratio sections)")
     ap.add_argument("--grid-from", metavar="FILE.json",
                     help="copy the encounter grid's values from an earlier run of this benchmark (same model and "
                          "loads) instead of running the 63 cases")
@@ -77,6 +81,13 @@ def main() -> None:
     point = trim_integral(build_or_load(model, speed, 0.0, IntegralOptions.from_model(model, incremental_model=args.model)))
     out: dict = {"model": args.model, "file": args.file, "build_trim_seconds": time.perf_counter() - t0,
                  "states": point.model.state.size, "encounter": {}}
+    if args.update and os.path.exists(args.out):
+        prev = json.load(open(args.out))
+        if prev.get("model") != args.model:
+            sys.exit(f"--update {args.out}: model {prev.get('model')}, not {args.model}")
+        out = dict(prev, build_trim_seconds=out["build_trim_seconds"], states=out["states"])
+        out.setdefault("encounter", {})
+    run_note = " ".join(["python"] + sys.argv) + f" (commit {_commit()})"
     base = WakeEncounter(d_V=250.0)
     length = float(np.ptp(point.model.surface_points()[:, 0]))
     if args.grid_from:
@@ -127,7 +138,7 @@ def main() -> None:
     if not args.no_encounter and not args.no_search:
         for load in loads:
             res, _ = search_encounter(point, load, args.sense, BOUNDS, base, args.starts, None, True, say)
-            out["encounter"].setdefault(load, {})["search"] = _search_json(res)
+            out["encounter"].setdefault(load, {})["search"] = dict(_search_json(res), run=run_note)
             say(f"{load}: search {res.worst_value:.6g} ({res.extra['case']}), {res.simulations:.1f} sims, {res.wall_seconds:.0f} s")
             _save(out, args.out)
     if args.autopilot:
@@ -135,7 +146,7 @@ def main() -> None:
 
         K, info = autopilot_gains(point)
         res, _ = search_encounter(point, loads[0], args.sense, BOUNDS, base, args.starts, K, True, say)
-        out["encounter"].setdefault(loads[0], {})["search_autopilot"] = dict(_search_json(res), autopilot=info)
+        out["encounter"].setdefault(loads[0], {})["search_autopilot"] = dict(_search_json(res), autopilot=info, run=run_note)
         _save(out, args.out)
     if args.nelder_mead:
         import scipy.optimize as so
@@ -220,6 +231,21 @@ def _search_json(res) -> dict:
             "design_points": res.extra["design_points"], "budget": res.extra["budget"],
             "start": {"value": res.start_value, "parameters": dict(zip(NAMES, res.start_p.tolist()))},
             "loadavg": os.getloadavg()}
+
+
+def _commit() -> str:
+    """The checkout's commit (short hash; '+' when the working tree differs), or 'unknown'."""
+    import subprocess
+
+    here = os.path.dirname(os.path.abspath(__file__))
+    try:
+        h = subprocess.run(["git", "-C", here, "rev-parse", "--short", "HEAD"], capture_output=True, text=True,
+                           check=True).stdout.strip()
+        dirty = subprocess.run(["git", "-C", here, "status", "--porcelain", "--untracked-files=no"],
+                               capture_output=True, text=True).stdout.strip()
+        return h + ("+" if dirty else "")
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
 
 
 def _save(out: dict, path: str) -> None:

@@ -122,7 +122,25 @@ def test_gradient_check_counts_its_own_runs_and_measures_the_tangents():
     gc = gradient_check(prob, p, np.array([1e-3, 1e-3]))
     # the analytic history is smooth: the fourth-order difference meets the exact tangents to its
     # truncation h^4 y^(5)/30 ~ 1e-12 (y^(5) ~ 1e3 in p_0 for the width 0.1) and round-off ~ eps/h ~ 1e-13
-    assert gc["max_rel_error"] < 1e-9
+    assert gc["max_rel_error"] < 1e-9 and set(gc["stencils"].values()) == {"central"}
     assert sens.runs["forward"] == 1 + 8  # four per parameter
     assert gc["simulations"] >= 8.0
     assert prob.simulations() == before  # not part of the search's account
+
+
+def test_gradient_check_takes_the_one_sided_difference_at_a_kink():
+    # y = |p_0 - 0.1| g(t) + p_1 g(t) at p_0 = 0.1: the derivative in p_0 is one-sided, the tangent (the
+    # right branch here) equals the right-sided difference exactly; central stencils average the branches
+    class Kink(FakeSensitivity):
+        def run(self, p, t_end, h, tangent=True, progress=None, t_stop=None):
+            r = super().run(p, t_end, h, tangent, progress, t_stop)
+            g = np.exp(-((r.t - 1.0) ** 2) / 0.1)
+            y = (np.abs(p[0] - 0.1) * g + p[1] * g)[:, None]
+            dy = None if r.dy is None else np.stack([g, g], axis=1)[:, None, :]
+            return SensitivityResult(r.t, y, dy, r.names, r.wall)
+
+    prob = PeakProblem(Kink(), 3.0, 0.01, "max", 0.0)
+    prob.evaluate(np.array([0.1, 0.0]), False, "f")
+    gc = gradient_check(prob, np.array([0.1, 0.0]), np.array([1e-3, 1e-3]))
+    assert gc["stencils"][0] == "right" and gc["per_parameter"][0] < 1e-9
+    assert gc["max_rel_error"] < 1e-9  # p_1 enters linearly: every stencil is exact

@@ -172,6 +172,7 @@ def run(args: argparse.Namespace) -> int:
     out["gradient_check"] = ({"max_rel_error": None, "simulations": 0.0} if gc is None else
                              {"max_rel_error": gc["max_rel_error"], "simulations": gc["simulations"],
                               "per_parameter": {res.names[i]: e for i, e in gc["per_parameter"].items()},
+                              "stencils": {res.names[i]: k for i, k in gc["stencils"].items()},
                               "steps": gc["steps"], "method": gc["method"]})
     out["wall_seconds"] = wall
     out["cost"] = {"forward_runs": res.extra["n_forward"], "tangent_runs": res.extra["n_tangent"],

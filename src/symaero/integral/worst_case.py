@@ -477,14 +477,19 @@ def multistart(prob: PeakProblem, names: list[str], lo: np.ndarray, hi: np.ndarr
 
 
 def gradient_check(prob: PeakProblem, p: np.ndarray, steps: np.ndarray, indices=None) -> dict:
-    """Largest relative error of the tangents of the load history against a fourth-order central difference
-    of the same discrete simulation at ``p`` (per parameter: ``max_n |fd - exact| / max_n |exact|``; ``steps``
-    per parameter, ``indices`` a subset of the parameters, default all).
+    """Largest relative error of the tangents of the load history against finite differences of the same
+    discrete simulation at ``p`` (per parameter: ``max_n |fd - exact| / max_n |exact|``; ``steps`` per
+    parameter, ``indices`` a subset of the parameters, default all).
 
-    The difference is the five-point stencil ``(8 (y(p + h) - y(p - h)) - (y(p + 2h) - y(p - 2h))) / (12 h)``
-    (the Richardson extrapolation of the central differences of steps ``h`` and ``2h``): truncation
-    ``h^4 y^(5) / 30`` instead of the two-point stencil's ``h^2 y''' / 6``, round-off ``1.5 eps |y| / h``.
-    Returns ``{"max_rel_error", "per_parameter", "simulations", "steps", "method"}``; ``simulations``
+    The difference is the five-point central stencil ``(8 (y(p + h) - y(p - h)) - (y(p + 2h) - y(p - 2h)))
+    / (12 h)`` (the Richardson extrapolation of the central differences of steps ``h`` and ``2h``):
+    truncation ``h^4 y^(5) / 30`` instead of the two-point stencil's ``h^2 y''' / 6``, round-off
+    ``1.5 eps |y| / h``. Where the history has a kink in ``p`` (the 1-cos gust's trailing-edge corner
+    exactly on a stage time, e.g. at ``H = 2 H_min``, where ``2 H / V`` is a whole number of steps) the
+    derivative is one-sided and the tangent is one of the two one-sided derivatives: the same runs give the
+    second-order one-sided differences ``(-+3 y(p) +- 4 y(p +- h) -+ y(p +- 2h)) / (2 h)``, and each
+    parameter's error is the smallest of the three stencils' (``stencils`` names it). Returns
+    ``{"max_rel_error", "per_parameter", "stencils", "simulations", "steps", "method"}``; ``simulations``
     counts the check's own runs (4 forward runs per parameter and one run with tangents at its measured
     cost), which are not part of the search's."""
     sens = prob.sens
@@ -493,7 +498,8 @@ def gradient_check(prob: PeakProblem, p: np.ndarray, steps: np.ndarray, indices=
     r = sens.run(p, T, prob.h, tangent=True)
     unit = prob.step_seconds * nfull if prob.forward_times else r.wall / (1.0 + sens.n_p)
     runs = r.wall / unit
-    err = {}
+    y0 = r.y[:, 0]
+    err, which = {}, {}
     for i in (range(p.size) if indices is None else indices):
         h = float(steps[i])
         y = {}
@@ -502,12 +508,17 @@ def gradient_check(prob: PeakProblem, p: np.ndarray, steps: np.ndarray, indices=
             e[i] = k * h
             y[k] = sens.run(p + e, T, prob.h, tangent=False).y[:, 0]
             runs += 1.0
-        fd = (8.0 * (y[1] - y[-1]) - (y[2] - y[-2])) / (12.0 * h)
+        fd = {"central": (8.0 * (y[1] - y[-1]) - (y[2] - y[-2])) / (12.0 * h),
+              "right": (-3.0 * y0 + 4.0 * y[1] - y[2]) / (2.0 * h),
+              "left": (3.0 * y0 - 4.0 * y[-1] + y[-2]) / (2.0 * h)}
         ex = r.dy[:, 0, i]
         scale = np.abs(ex).max()
-        err[int(i)] = float(np.abs(fd - ex).max() / scale) if scale > 0 else 0.0
-    return {"max_rel_error": max(err.values(), default=0.0), "per_parameter": err, "simulations": runs,
-            "steps": [float(steps[i]) for i in err], "method": "five-point central difference (fourth order)"}
+        e_k = {k: float(np.abs(v - ex).max() / scale) if scale > 0 else 0.0 for k, v in fd.items()}
+        which[int(i)] = min(e_k, key=e_k.get)
+        err[int(i)] = e_k[which[int(i)]]
+    return {"max_rel_error": max(err.values(), default=0.0), "per_parameter": err, "stencils": which,
+            "simulations": runs, "steps": [float(steps[i]) for i in err],
+            "method": "five-point central difference (fourth order), one-sided second order at a kink"}
 
 
 __all__ = ["KAPPA", "L9", "SENSES", "RESTART_DISTANCE", "TANGENT_PRIOR_PER_PARAMETER", "BudgetExhausted", "Evaluation", "PeakProblem", "screening_design", "SearchResult", "gradient_check", "latin_hypercube",
