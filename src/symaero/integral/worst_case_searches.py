@@ -50,7 +50,10 @@ from .worst_case import PeakProblem, SearchResult, gradient_check, local_search,
 #: In H the history is piecewise smooth: the gust rate's corner at a panel's trailing edge
 #: (s = 2H) crosses a stage time inside the difference's interval (4 h wide) with probability ~ n_panels
 #: x stages x 4 step / (V h) (430 panels, 4 stages, h = 2 H_min/V/20: ~0.8 at 1e-4 m, where Model 1 measured
-#: 1.1e-4 once), so its step is 1e-6 m (probability ~8e-3; round-off eps |y| / (step |y'|) ~ 2e-8)
+#: 1.1e-4 once), so its step is 1e-6 m (probability ~8e-3; round-off eps |y| / (step |y'|) ~ 2e-8). Where a
+#: corner sits exactly on a stage time (H = 2 H_min: 2 H / V is then 40 steps) the history has a kink in H
+#: and :func:`~.worst_case.gradient_check` takes the matching one-sided difference (coarse Model 1, H = 40 m
+#: of 20-40 m: central 8.8e-4, one-sided 2.8e-7)
 CHECK_STEPS = {"psi_v_deg": 1e-3, "gamma_v_deg": 1e-3, "dz_v_m": 1e-3, "d_v_m": 1e-3, "age_s": 1e-2,
                "gradient_m": 1e-6, "node_deg": 1e-3}
 
