@@ -203,6 +203,25 @@ def test_encounter_search_beats_a_grid_that_brackets_the_optimum(rigid):
     assert res.simulations < 30
 
 
+def test_encounter_search_over_the_crossing_angle_reaches_the_envelope_grid_within_its_budget(rigid):
+    # Psi_V and Dz_V searched (gamma_V 0, d_V 60 m): the envelope's grid in these two is Psi_V 30..90 step
+    # 10 x Dz_V -10/0/10 (21 runs); the search, with the refined start design, reaches at least its best
+    # with a budget of 15 simulation equivalents (a hard limit)
+    base = WakeEncounter(d_V=60.0)
+    bounds = {"psi_v_deg": (30.0, 90.0), "dz_v_m": (-10.0, 10.0)}
+    res, sens = search_encounter(rigid, "htp_y1p16_My", "abs", bounds, base, 2, check=False, budget=15.0)
+    assert res.simulations <= 15.0
+    assert res.extra["n_screen"] > 15  # 3 x 5 first stage and the Psi_V refinement
+    from symaero.integral.parameterised import encounter_of
+
+    length = float(np.ptp(rigid.model.surface_points()[:, 0]))
+    prob = PeakProblem(sens, lambda p: encounter_of(base, list(bounds), p).suggested_duration(rigid.trim.speed, length),
+                       0.01, "abs", 0.0)  # the search's own durations and step
+    grid = [abs(prob.evaluate(np.array([psi, dz], float), False, "grid")[0])
+            for psi in range(30, 91, 10) for dz in (-10.0, 0.0, 10.0)]
+    assert abs(res.worst_value) >= max(grid) * (1 - 1e-12)
+
+
 def test_tuned_gust_equals_a_dense_scan_and_the_bound_exceeds_every_gust(flexible_steady):
     # flexible aircraft (model 3): the wing-root bending has an interior worst gradient at fixed amplitude
     # (gradients 20-80 m here to keep the test quick: one step 2 H_min / V / 20 for all of them)

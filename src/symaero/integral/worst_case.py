@@ -30,10 +30,11 @@ measured wall time over that of a full-length forward run (the mean forward cost
 far, times the steps of the full-length run: a tangent run stopped at the last sample that matters
 costs less). A ``budget`` is a hard limit (:meth:`PeakProblem.admit`): a run starts only if the cost
 spent plus the run's estimated cost stays within it, the estimate being the largest cost per step
-measured so far for its kind of run times its steps (before the first: a full run for a screening run,
-``1 + n_p`` simulations for a run with tangents, :data:`TANGENT_PRIOR_PER_PARAMETER`); a run with
-tangents that turns out slower than its estimate is stopped as soon as its cost projected from its
-progress would exceed what is left (its time so far is charged, its result dropped). Runs of the
+measured so far for its kind of run times its steps and :data:`ESTIMATE_MARGIN` (before the first: a
+full run for a screening run, ``1 + n_p`` simulations for a run with tangents,
+:data:`TANGENT_PRIOR_PER_PARAMETER`); a run with tangents that turns out slower than its estimate is
+stopped as soon as its cost projected from its progress (:data:`GUARD_POST_FRACTION`) would exceed what
+is left (its time so far is charged, its result dropped). Runs of the
 central-difference gradient check (:func:`gradient_check`) are outside the search and counted on their
 own.
 """
@@ -65,6 +66,13 @@ FTOL = (1e-4, 1e-6)
 #: each measured at 0.6-0.9 of a forward evaluation of the stage graph (README, issue 12: 2.94 for 3
 #: parameters on Model 1), so ``1 + n_p`` is above the measured cost
 TANGENT_PRIOR_PER_PARAMETER = 1.0
+#: the budget check's estimate of a run is the largest cost per step measured so far for its kind of run
+#: times this: runs of the same kind vary from run to run on a shared machine (a Model-1 run with tangents
+#: measured 5.05 and 5.42 s back to back; without the margin a Model-4 search ended at 30.04 of its 30)
+ESTIMATE_MARGIN = 1.2
+#: share of a run with tangents after its last progress report (the output tangents of all samples):
+#: measured 12-15 % on Model 1; the guard projects a run's cost from its progress with this allowance
+GUARD_POST_FRACTION = 0.2
 #: a restart (:func:`multistart`) needs a design point farther than this (fraction of the box, in the
 #: largest coordinate) from every start and every point the local searches visited: a quarter of the box
 #: is half the spacing of a 3-level design, so a restart is a design point in another cell than the
@@ -236,7 +244,7 @@ class PeakProblem:
                     done = float(msg.split("=")[1].split("/")[0]) / (steps * self.h)
                 except (IndexError, ValueError):
                     return
-                if done > 0 and (time.perf_counter() - t0) / min(done, 1.0) > allowed:
+                if done > 0 and (time.perf_counter() - t0) / min(done, 1.0) / (1.0 - GUARD_POST_FRACTION) > allowed:
                     raise BudgetExhausted
         try:
             return self.sens.run(p, T, self.h, tangent=True, t_stop=t_stop, progress=guard)
@@ -266,7 +274,7 @@ class PeakProblem:
             idx = np.flatnonzero(s_f >= level) % (nfull + 1)
             t_stop = (int(idx.max()) if idx.size else nfull) * self.h
         steps = nfull if t_stop is None else min(nfull, max(1, int(np.ceil(t_stop / self.h - 1e-9))))
-        self.admit(self.tangent_estimate(steps, nfull) if tangent else 1.0)
+        self.admit(ESTIMATE_MARGIN * self.tangent_estimate(steps, nfull) if tangent else 1.0)
         if tangent:
             r = self._tangent_run(p, T, nfull, t_stop, steps)
         else:
@@ -316,7 +324,7 @@ class PeakProblem:
         n = max(1, int(np.ceil(T / h - 1e-9)))
         fraction = n * self.h / T
         # estimate: the largest cost per step measured so far, before any a full run (fewer steps never cost more)
-        self.admit(fraction * max(c / f for c, f in zip(self.screen_costs, self.screen_fractions))
+        self.admit(ESTIMATE_MARGIN * fraction * max(c / f for c, f in zip(self.screen_costs, self.screen_fractions))
                    if self.screen_costs else 1.0)
         r = self.sens.run(p, n * h, n * h / n, tangent=False)
         cost = r.wall / (self.step_seconds * nfull)
@@ -521,5 +529,5 @@ def gradient_check(prob: PeakProblem, p: np.ndarray, steps: np.ndarray, indices=
             "method": "five-point central difference (fourth order), one-sided second order at a kink"}
 
 
-__all__ = ["KAPPA", "L9", "SENSES", "RESTART_DISTANCE", "TANGENT_PRIOR_PER_PARAMETER", "BudgetExhausted", "Evaluation", "PeakProblem", "screening_design", "SearchResult", "gradient_check", "latin_hypercube",
+__all__ = ["KAPPA", "L9", "SENSES", "ESTIMATE_MARGIN", "GUARD_POST_FRACTION", "RESTART_DISTANCE", "TANGENT_PRIOR_PER_PARAMETER", "BudgetExhausted", "Evaluation", "PeakProblem", "screening_design", "SearchResult", "gradient_check", "latin_hypercube",
            "local_search", "multistart", "signed"]
