@@ -228,6 +228,7 @@ def _search_json(res) -> dict:
             "gradient_check": res.extra["gradient_check"], "tangent_cost_ratio": res.extra["tangent_cost_ratio"],
             "n_forward": res.extra["n_forward"], "n_tangent": res.extra["n_tangent"],
             "aborted_runs": res.extra["aborted_runs"], "starts": res.extra.get("starts"),
+            "n_screen": res.extra.get("n_screen"), "screen_simulations": res.extra.get("screen_simulations"),
             "design_points": res.extra["design_points"], "budget": res.extra["budget"],
             "start": {"value": res.start_value, "parameters": dict(zip(NAMES, res.start_p.tolist()))},
             "loadavg": os.getloadavg()}
