@@ -51,8 +51,9 @@ def register(sub) -> argparse.ArgumentParser:
     p.add_argument("--over", choices=OVER, required=True, help="what the search varies")
     p.add_argument("--starts", type=int, default=None, metavar="N",
                    help="local searches from the N best points of a forward-only start design (encounter: the "
-                        "3-level L9 orthogonal array for 3 parameters, at least 3N points; gust: a scan of "
-                        "max(5, 2N + 1) gradients; default 2)")
+                        "3 x 3 x 5 grid in Psi_V, gamma_V, Dz_V and Psi_V every 10 deg at its 4 best (gamma_V, Dz_V) "
+                        "pairs, an L9 orthogonal array for 4 parameters; more starts while budget is left; gust: a "
+                        "scan of max(5, 2N + 1) gradients; default 2)")
     p.add_argument("--out", metavar="DIR", help="folder for the search history, the worst case's time histories "
                                                 "(netCDF) and plots")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
