@@ -178,7 +178,8 @@ def run(args: argparse.Namespace) -> int:
     out["wall_seconds"] = wall
     out["cost"] = {"forward_runs": res.extra["n_forward"], "tangent_runs": res.extra["n_tangent"],
                    "tangent_cost_ratio": res.extra["tangent_cost_ratio"], "parameters": len(res.names),
-                   "budget": res.extra.get("budget"), "aborted_runs": res.extra.get("aborted_runs", 0)}
+                   "budget": res.extra.get("budget"), "aborted_runs": res.extra.get("aborted_runs", 0),
+                   "screen_runs": res.extra.get("n_screen", 0), "screen_simulations": res.extra.get("screen_simulations", 0.0)}
     if args.out:
         _write_dir(Path(args.out), res, sens, case_name, out, model.name)
     if args.json:
