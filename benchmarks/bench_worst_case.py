@@ -1,7 +1,7 @@
 """Worst-case searches on the generic transport against the 63-case grid and the derivative-free search.
 
 ``python benchmarks/bench_worst_case.py [--model 1] [--loads a,b,...] [--no-grid | --grid-from FILE.json]
-[--update] [--nelder-mead] [--gust]
+[--update] [--landscape] [--nelder-mead] [--gust]
 [--rudder] [--rudder-single-shooting] [--autopilot] [--tangent-ratio] [--out FILE.json]`` (sets
 ``OPENBLAS_NUM_THREADS=1``). Encounter: the gradient search of ``symaero worst-case --over encounter`` (two
 starts and restarts, budget 30 simulation equivalents, a hard limit; its gradient check's runs apart) for each
@@ -12,7 +12,8 @@ bounded Nelder-Mead from the best of a 27-point grid (``analyses/worst_case_enco
 default initial simplex, 40 evaluations) for every load. Gust: tuned CS-25 gust, the matched-filter bound
 and a 13-point scan of H beside it. Rudder (:func:`rudder_row`): the multiple-shooting NLP's optimum
 against the best doublet/step (``--rudder-single-shooting``: and the single-shooting SLSQP).
-``--tangent-ratio``: wall time of a run with tangents over a forward run at a mid-box encounter (three
+``--landscape``: the peaks over a 105-point lattice at three steps and the start design's screening study
+(:func:`landscape`). ``--tangent-ratio``: wall time of a run with tangents over a forward run at a mid-box encounter (three
 runs each, medians). Every timing carries ``os.getloadavg()`` (the machine is shared).
 """
 
@@ -72,6 +73,9 @@ def main() -> None:
     ap.add_argument("--starts", type=int, default=2)
     ap.add_argument("--autopilot", action="store_true", help="also search the first load with --autopilot on (LQR)")
     ap.add_argument("--tangent-ratio", action="store_true")
+    ap.add_argument("--landscape", action="store_true",
+                    help="peaks over the 105-point lattice (Psi_V step 10, gamma_V -5/0/5, Dz_V step 5) at 0.04, 0.08, "
+                         "0.01 s and the start design's screening study (:func:`landscape`)")
     ap.add_argument("--out", default="benchmarks/bench_worst_case.json")
     args = ap.parse_args()
     loads = args.loads.split(",")
@@ -122,6 +126,9 @@ def main() -> None:
             out["encounter"].setdefault(ld, {})["grid"] = {"value": best[ld][2], "case": best[ld][1], "simulations": 63,
                                                            "wall_seconds_all_loads": wall, "loadavg": os.getloadavg()}
         say(f"grid: {wall:.0f} s")
+        _save(out, args.out)
+    if args.landscape:
+        out["landscape"] = dict(landscape(point, loads, args.sense), run=run_note)
         _save(out, args.out)
     if args.tangent_ratio:
         sens = Sensitivity(point, 3, [loads[0]], field=encounter_field(base, 0.0, NAMES))
@@ -197,6 +204,59 @@ def main() -> None:
         out["rudder"] = rudder_row(point, args.sense, args.rudder_single_shooting)
         _save(out, args.out)
     print(json.dumps(out, indent=1))
+
+
+def landscape(point, loads: list[str], sense: str, steps=(0.04, 0.08, 0.01)) -> dict:
+    """Peaks of every load over the 105-point lattice Psi_V 30..90 step 10 x gamma_V -5/0/5 x Dz_V -10..10
+    step 5 (d_V 250 m) at each step (one forward run per point for all loads), and the screening study:
+    for the encounter search's start design (:func:`~symaero.integral.worst_case.screening_design` and
+    :func:`~symaero.integral.worst_case_searches.refinement`, all on the lattice) ranked by the peaks at a
+    coarse step, the best 0.01 s peak among its 1 and 2 best points over the 63-case grid's best."""
+    from symaero.integral.worst_case import screening_design
+    from symaero.integral.worst_case_searches import SCREEN_LEVELS, refinement
+
+    base = WakeEncounter(d_V=250.0)
+    speed = point.trim.speed
+    length = float(np.ptp(point.model.surface_points()[:, 0]))
+    sens = Sensitivity(point, 3, loads, field=encounter_field(base, 0.0, NAMES))
+    lattice = np.array([[psi, gam, dz] for psi in range(30, 91, 10) for gam in (-5.0, 0.0, 5.0)
+                        for dz in (-10.0, -5.0, 0.0, 5.0, 10.0)], float)
+    measure = {"max": lambda y: y.max(axis=0), "min": lambda y: -y.min(axis=0), "abs": lambda y: np.abs(y).max(axis=0)}[sense]
+    peaks, walls = {}, {}
+    for h in steps:
+        vals, wall = [], []
+        for p in lattice:
+            T = encounter_of(base, NAMES, p).suggested_duration(speed, length)
+            n = max(1, int(np.ceil(T / h - 1e-9)))
+            r = sens.run(p, n * h, h, tangent=False)
+            vals.append(measure(r.y))
+            wall.append(r.wall)
+        peaks[h], walls[h] = np.array(vals), np.array(wall)
+        say(f"landscape at {h:g} s: {walls[h].sum():.0f} s")
+    fine = peaks[min(steps)]
+    grid63 = np.isin(lattice[:, 2], (-10.0, 0.0, 10.0))
+    lo, hi = np.array([30.0, -5.0, -10.0]), np.array([90.0, 5.0, 10.0])
+    first = screening_design(lo, hi, 6, [SCREEN_LEVELS.get(n, 3) for n in NAMES])
+    refine = refinement(NAMES, lo, hi)
+    index = lambda X: [int(np.flatnonzero(np.all(np.isclose(lattice, x), axis=1))[0]) for x in X]  # noqa: E731
+    study = {}
+    for h in steps:
+        if h == min(steps):
+            continue
+        rows = {}
+        for j, ld in enumerate(loads):
+            i1 = index(first)
+            i2 = index(refine(first, peaks[h][i1, j]))
+            design = i1 + i2
+            order = np.array(design)[np.argsort(peaks[h][design, j])[::-1]]
+            best = fine[grid63, j].max()
+            rows[ld] = {"top1_over_grid": float(fine[order[0], j] / best),
+                        "top2_over_grid": float(fine[order[:2], j].max() / best), "design_points": len(design)}
+        study[str(h)] = {"loads": rows, "cost_per_run": float(walls[h].mean() / walls[min(steps)].mean())}
+    return {"lattice": lattice.tolist(), "loads": loads, "sense": sense,
+            "peaks": {str(h): v.tolist() for h, v in peaks.items()},
+            "wall_seconds": {str(h): v.tolist() for h, v in walls.items()}, "screening_study": study,
+            "loadavg": os.getloadavg()}
 
 
 def rudder_row(point, sense: str, single_shooting: bool = False, load: str = "vtp_z1p85_My") -> dict:
