@@ -1,16 +1,19 @@
 """Worst-case searches on the generic transport against the 63-case grid and the derivative-free search.
 
-``python benchmarks/bench_worst_case.py [--model 1] [--loads a,b,...] [--no-grid] [--nelder-mead] [--gust]
+``python benchmarks/bench_worst_case.py [--model 1] [--loads a,b,...] [--no-grid | --grid-from FILE.json]
+[--update] [--landscape] [--nelder-mead] [--gust]
 [--rudder] [--rudder-single-shooting] [--autopilot] [--tangent-ratio] [--out FILE.json]`` (sets
 ``OPENBLAS_NUM_THREADS=1``). Encounter: the gradient search of ``symaero worst-case --over encounter`` (two
-starts, budget 30 simulation equivalents) for each load; the grid of ``symaero envelope``'s encounter set
+starts and restarts, budget 30 simulation equivalents, a hard limit; its gradient check's runs apart) for each
+load; the grid of ``symaero envelope``'s encounter set
 (Psi_V 30...90 step 10, gamma_V -5/0/5, Dz_V -10/0/10, d_V 250 m; one forward run gives every load's
 history, so the grid costs 63 simulations for all loads) by a minimal loop; optionally the previous
 bounded Nelder-Mead from the best of a 27-point grid (``analyses/worst_case_encounter.py``: scipy's
 default initial simplex, 40 evaluations) for every load. Gust: tuned CS-25 gust, the matched-filter bound
 and a 13-point scan of H beside it. Rudder (:func:`rudder_row`): the multiple-shooting NLP's optimum
 against the best doublet/step (``--rudder-single-shooting``: and the single-shooting SLSQP).
-``--tangent-ratio``: wall time of a run with tangents over a forward run at a mid-box encounter (three
+``--landscape``: the peaks over a 105-point lattice at three steps and the start design's screening study
+(:func:`landscape`). ``--tangent-ratio``: wall time of a run with tangents over a forward run at a mid-box encounter (three
 runs each, medians). Every timing carries ``os.getloadavg()`` (the machine is shared).
 """
 
@@ -53,6 +56,12 @@ def main() -> None:
     ap.add_argument("--file", default="generic_transport")
     ap.add_argument("--loads", default=LOADS)
     ap.add_argument("--no-grid", action="store_true")
+    ap.add_argument("--update", action="store_true",
+                    help="start from the --out file's content and replace only what this run measures (keeps the "
+                         "grid values with --no-grid, and the gust, rudder and tangent-ratio sections)")
+    ap.add_argument("--grid-from", metavar="FILE.json",
+                    help="copy the encounter grid's values from an earlier run of this benchmark (same model and "
+                         "loads) instead of running the 63 cases")
     ap.add_argument("--nelder-mead", action="store_true")
     ap.add_argument("--gust", action="store_true")
     ap.add_argument("--rudder", action="store_true")
@@ -64,6 +73,9 @@ def main() -> None:
     ap.add_argument("--starts", type=int, default=2)
     ap.add_argument("--autopilot", action="store_true", help="also search the first load with --autopilot on (LQR)")
     ap.add_argument("--tangent-ratio", action="store_true")
+    ap.add_argument("--landscape", action="store_true",
+                    help="peaks over the 105-point lattice (Psi_V step 10, gamma_V -5/0/5, Dz_V step 5) at 0.04, 0.08, "
+                         "0.01 s and the start design's screening study (:func:`landscape`)")
     ap.add_argument("--out", default="benchmarks/bench_worst_case.json")
     args = ap.parse_args()
     loads = args.loads.split(",")
@@ -73,9 +85,25 @@ def main() -> None:
     point = trim_integral(build_or_load(model, speed, 0.0, IntegralOptions.from_model(model, incremental_model=args.model)))
     out: dict = {"model": args.model, "file": args.file, "build_trim_seconds": time.perf_counter() - t0,
                  "states": point.model.state.size, "encounter": {}}
+    if args.update and os.path.exists(args.out):
+        prev = json.load(open(args.out))
+        if prev.get("model") != args.model:
+            sys.exit(f"--update {args.out}: model {prev.get('model')}, not {args.model}")
+        out = dict(prev, build_trim_seconds=out["build_trim_seconds"], states=out["states"])
+        out.setdefault("encounter", {})
+    run_note = " ".join(["python"] + sys.argv) + f" (commit {_commit()})"
     base = WakeEncounter(d_V=250.0)
     length = float(np.ptp(point.model.surface_points()[:, 0]))
-    if not args.no_grid and not args.no_encounter:
+    if args.grid_from:
+        prev = json.load(open(args.grid_from))
+        if prev.get("model") != args.model:
+            sys.exit(f"--grid-from {args.grid_from}: model {prev.get('model')}, not {args.model}")
+        for ld in loads:
+            g = prev["encounter"].get(ld, {}).get("grid")
+            if g is None:
+                sys.exit(f"--grid-from {args.grid_from}: no grid value of {ld}")
+            out["encounter"].setdefault(ld, {})["grid"] = dict(g, copied_from=args.grid_from)
+    elif not args.no_grid and not args.no_encounter:
         # the 63-case grid by a minimal loop: one forward run per case gives every load
         sens = Sensitivity(point, 3, loads, field=encounter_field(base, 0.0, NAMES))
         tg = time.perf_counter()
@@ -99,6 +127,9 @@ def main() -> None:
                                                            "wall_seconds_all_loads": wall, "loadavg": os.getloadavg()}
         say(f"grid: {wall:.0f} s")
         _save(out, args.out)
+    if args.landscape:
+        out["landscape"] = dict(landscape(point, loads, args.sense), run=run_note)
+        _save(out, args.out)
     if args.tangent_ratio:
         sens = Sensitivity(point, 3, [loads[0]], field=encounter_field(base, 0.0, NAMES))
         p = np.array([60.0, 0.0, 0.0])
@@ -114,7 +145,7 @@ def main() -> None:
     if not args.no_encounter and not args.no_search:
         for load in loads:
             res, _ = search_encounter(point, load, args.sense, BOUNDS, base, args.starts, None, True, say)
-            out["encounter"].setdefault(load, {})["search"] = _search_json(res)
+            out["encounter"].setdefault(load, {})["search"] = dict(_search_json(res), run=run_note)
             say(f"{load}: search {res.worst_value:.6g} ({res.extra['case']}), {res.simulations:.1f} sims, {res.wall_seconds:.0f} s")
             _save(out, args.out)
     if args.autopilot:
@@ -122,7 +153,7 @@ def main() -> None:
 
         K, info = autopilot_gains(point)
         res, _ = search_encounter(point, loads[0], args.sense, BOUNDS, base, args.starts, K, True, say)
-        out["encounter"].setdefault(loads[0], {})["search_autopilot"] = dict(_search_json(res), autopilot=info)
+        out["encounter"].setdefault(loads[0], {})["search_autopilot"] = dict(_search_json(res), autopilot=info, run=run_note)
         _save(out, args.out)
     if args.nelder_mead:
         import scipy.optimize as so
@@ -175,6 +206,59 @@ def main() -> None:
     print(json.dumps(out, indent=1))
 
 
+def landscape(point, loads: list[str], sense: str, steps=(0.04, 0.08, 0.01)) -> dict:
+    """Peaks of every load over the 105-point lattice Psi_V 30..90 step 10 x gamma_V -5/0/5 x Dz_V -10..10
+    step 5 (d_V 250 m) at each step (one forward run per point for all loads), and the screening study:
+    for the encounter search's start design (:func:`~symaero.integral.worst_case.screening_design` and
+    :func:`~symaero.integral.worst_case_searches.refinement`, all on the lattice) ranked by the peaks at a
+    coarse step, the best 0.01 s peak among its 1 and 2 best points over the 63-case grid's best."""
+    from symaero.integral.worst_case import screening_design
+    from symaero.integral.worst_case_searches import SCREEN_LEVELS, refinement
+
+    base = WakeEncounter(d_V=250.0)
+    speed = point.trim.speed
+    length = float(np.ptp(point.model.surface_points()[:, 0]))
+    sens = Sensitivity(point, 3, loads, field=encounter_field(base, 0.0, NAMES))
+    lattice = np.array([[psi, gam, dz] for psi in range(30, 91, 10) for gam in (-5.0, 0.0, 5.0)
+                        for dz in (-10.0, -5.0, 0.0, 5.0, 10.0)], float)
+    measure = {"max": lambda y: y.max(axis=0), "min": lambda y: -y.min(axis=0), "abs": lambda y: np.abs(y).max(axis=0)}[sense]
+    peaks, walls = {}, {}
+    for h in steps:
+        vals, wall = [], []
+        for p in lattice:
+            T = encounter_of(base, NAMES, p).suggested_duration(speed, length)
+            n = max(1, int(np.ceil(T / h - 1e-9)))
+            r = sens.run(p, n * h, h, tangent=False)
+            vals.append(measure(r.y))
+            wall.append(r.wall)
+        peaks[h], walls[h] = np.array(vals), np.array(wall)
+        say(f"landscape at {h:g} s: {walls[h].sum():.0f} s")
+    fine = peaks[min(steps)]
+    grid63 = np.isin(lattice[:, 2], (-10.0, 0.0, 10.0))
+    lo, hi = np.array([30.0, -5.0, -10.0]), np.array([90.0, 5.0, 10.0])
+    first = screening_design(lo, hi, 6, [SCREEN_LEVELS.get(n, 3) for n in NAMES])
+    refine = refinement(NAMES, lo, hi)
+    index = lambda X: [int(np.flatnonzero(np.all(np.isclose(lattice, x), axis=1))[0]) for x in X]  # noqa: E731
+    study = {}
+    for h in steps:
+        if h == min(steps):
+            continue
+        rows = {}
+        for j, ld in enumerate(loads):
+            i1 = index(first)
+            i2 = index(refine(first, peaks[h][i1, j]))
+            design = i1 + i2
+            order = np.array(design)[np.argsort(peaks[h][design, j])[::-1]]
+            best = fine[grid63, j].max()
+            rows[ld] = {"top1_over_grid": float(fine[order[0], j] / best),
+                        "top2_over_grid": float(fine[order[:2], j].max() / best), "design_points": len(design)}
+        study[str(h)] = {"loads": rows, "cost_per_run": float(walls[h].mean() / walls[min(steps)].mean())}
+    return {"lattice": lattice.tolist(), "loads": loads, "sense": sense,
+            "peaks": {str(h): v.tolist() for h, v in peaks.items()},
+            "wall_seconds": {str(h): v.tolist() for h, v in walls.items()}, "screening_study": study,
+            "loadavg": os.getloadavg()}
+
+
 def rudder_row(point, sense: str, single_shooting: bool = False, load: str = "vtp_z1p85_My") -> dict:
     """The rudder NLP (multiple shooting, IPOPT) against the best doublet/step (and, optionally, single
     shooting), with the model's [[control]] rudder limits, 6.5 s, 13 intervals (the CLI defaults)."""
@@ -203,9 +287,26 @@ def _search_json(res) -> dict:
             "case": res.extra["case"], "simulations": res.simulations, "wall_seconds": res.wall_seconds,
             "gradient_check": res.extra["gradient_check"], "tangent_cost_ratio": res.extra["tangent_cost_ratio"],
             "n_forward": res.extra["n_forward"], "n_tangent": res.extra["n_tangent"],
+            "aborted_runs": res.extra["aborted_runs"], "starts": res.extra.get("starts"),
+            "n_screen": res.extra.get("n_screen"), "screen_simulations": res.extra.get("screen_simulations"),
             "design_points": res.extra["design_points"], "budget": res.extra["budget"],
             "start": {"value": res.start_value, "parameters": dict(zip(NAMES, res.start_p.tolist()))},
             "loadavg": os.getloadavg()}
+
+
+def _commit() -> str:
+    """The checkout's commit (short hash; '+' when the working tree differs), or 'unknown'."""
+    import subprocess
+
+    here = os.path.dirname(os.path.abspath(__file__))
+    try:
+        h = subprocess.run(["git", "-C", here, "rev-parse", "--short", "HEAD"], capture_output=True, text=True,
+                           check=True).stdout.strip()
+        dirty = subprocess.run(["git", "-C", here, "status", "--porcelain", "--untracked-files=no"],
+                               capture_output=True, text=True).stdout.strip()
+        return h + ("+" if dirty else "")
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
 
 
 def _save(out: dict, path: str) -> None:

@@ -51,8 +51,9 @@ def register(sub) -> argparse.ArgumentParser:
     p.add_argument("--over", choices=OVER, required=True, help="what the search varies")
     p.add_argument("--starts", type=int, default=None, metavar="N",
                    help="local searches from the N best points of a forward-only start design (encounter: the "
-                        "3-level L9 orthogonal array for 3 parameters, at least 3N points; gust: a scan of "
-                        "max(5, 2N + 1) gradients; default 2)")
+                        "3 x 3 x 5 grid in Psi_V, gamma_V, Dz_V and Psi_V every 10 deg at its 4 best (gamma_V, Dz_V) "
+                        "pairs, an L9 orthogonal array for 4 parameters; more starts while budget is left; gust: a "
+                        "scan of max(5, 2N + 1) gradients; default 2)")
     p.add_argument("--out", metavar="DIR", help="folder for the search history, the worst case's time histories "
                                                 "(netCDF) and plots")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
@@ -167,11 +168,18 @@ def run(args: argparse.Namespace) -> int:
         raise ArgumentError(str(exc)) from None
     wall = time.perf_counter() - t0
     out["simulations"] = res.simulations
-    out["gradient_check"] = {"max_rel_error": res.extra.get("gradient_check")}
+    # the check's own runs are not part of the search's `simulations`: counted on their own
+    gc = res.extra.get("gradient_check")
+    out["gradient_check"] = ({"max_rel_error": None, "simulations": 0.0} if gc is None else
+                             {"max_rel_error": gc["max_rel_error"], "simulations": gc["simulations"],
+                              "per_parameter": {res.names[i]: e for i, e in gc["per_parameter"].items()},
+                              "stencils": {res.names[i]: k for i, k in gc["stencils"].items()},
+                              "steps": gc["steps"], "method": gc["method"]})
     out["wall_seconds"] = wall
     out["cost"] = {"forward_runs": res.extra["n_forward"], "tangent_runs": res.extra["n_tangent"],
                    "tangent_cost_ratio": res.extra["tangent_cost_ratio"], "parameters": len(res.names),
-                   "budget": res.extra.get("budget")}
+                   "budget": res.extra.get("budget"), "aborted_runs": res.extra.get("aborted_runs", 0),
+                   "screen_runs": res.extra.get("n_screen", 0), "screen_simulations": res.extra.get("screen_simulations", 0.0)}
     if args.out:
         _write_dir(Path(args.out), res, sens, case_name, out, model.name)
     if args.json:

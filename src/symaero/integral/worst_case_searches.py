@@ -6,8 +6,9 @@ Each builds the parameterised case (:mod:`.parameterised`), the exact-gradient p
 
 * :func:`search_encounter`: Psi_V, gamma_V, Dz_V (optionally d_V and the wake age) in bounds; every
   simulation runs to the encounter's suggested duration (whole steps of 0.01 s, the default step of
-  ``simulate --input wake-vortex``); a 3 x 3 x 5 start grid screened at four times the step, two local
-  searches, within :data:`ENCOUNTER_BUDGET` simulation equivalents;
+  ``simulate --input wake-vortex``); a 3 x 3 x 5 start grid and its refinement in Psi_V (the envelope's
+  10 deg levels at the four best (gamma_V, Dz_V) pairs) screened at four times the step, two local
+  searches (more if budget is left), within :data:`ENCOUNTER_BUDGET` simulation equivalents;
 * :func:`search_gust`: the gradient H of the 1-cos gust (fixed amplitude or the CS-25.341 design gust
   ``U_ds(H)``), one step for all H (``2 H_min / V / 20``, the default step of the shortest gust), by
   :func:`tune_1d` (scan, bracket, Newton-secant on the exact derivative) within :data:`GUST_BUDGET`, and
@@ -35,13 +36,24 @@ from .sensitivity import Sensitivity
 from .simulate import WAKE_VORTEX_STEP
 from .worst_case import PeakProblem, SearchResult, gradient_check, local_search, multistart, screening_design
 
-#: central-difference steps of the gradient check, per parameter kind (user units). The outputs are
-#: smooth in the encounter and rudder parameters; truncation O(step^2 y''') and round-off eps |y| / step
-#: balance near 1e-3 for loads of order 1e6 with derivatives of order 1e4-1e6 per unit (measured errors
-#: 1e-8-1e-6). In H the history is piecewise smooth: the gust rate's corner at a panel's trailing edge
-#: (s = 2H) crosses a stage time inside the difference's interval with probability ~ n_panels x stages
-#: x 2 step / (V h) (430 panels, 4 stages, h = 2 H_min/V/20: ~0.4 at 1e-4 m, where Model 1 measured
-#: 1.1e-4 once), so its step is 1e-6 m (probability ~4e-3; round-off eps |y| / (step |y'|) ~ 2e-8)
+#: steps of the gradient check's five-point central difference (:func:`~.worst_case.gradient_check`), per
+#: parameter kind (user units). The outputs are smooth in the encounter and rudder parameters. Measured at
+#: the Model-1 fin-root bending optimum (A30E-5H-09, the worst check before: 7.8e-6) against the exact
+#: tangents, steps 4e-2 ... 1e-5: the two-point difference's error is truncation, h^2 y'''/6, falling
+#: by 4 per halving (Psi_V: 3.1e-3 at 2e-2, 7.8e-6 at 1e-3, 7.8e-8 at 1e-4) down to the round-off floor
+#: eps |y| / (h |y'|) ~ 1e-8 below 1e-4; the five-point stencil at 1e-3 gives 1.7e-10 (Psi_V),
+#: 1.7e-10 (gamma_V), 8.8e-11 (Dz_V), its truncation h^4 y^(5)/30 and round-off balanced near 1e-3; at the
+#: Model-4 HTP-root bending optimum (A30E-5H001, 5.6e-6 before) the same: two-point 5.6e-6 (Psi_V), five-point
+#: 2.2e-10 (Psi_V), 2.1e-10 (gamma_V).
+#: The issue's tolerance 1e-6 on a smooth output is thus four orders above the difference's own error at
+#: these steps: the check measures the tangents (which agree to ~1e-10), not the difference formula.
+#: In H the history is piecewise smooth: the gust rate's corner at a panel's trailing edge
+#: (s = 2H) crosses a stage time inside the difference's interval (4 h wide) with probability ~ n_panels
+#: x stages x 4 step / (V h) (430 panels, 4 stages, h = 2 H_min/V/20: ~0.8 at 1e-4 m, where Model 1 measured
+#: 1.1e-4 once), so its step is 1e-6 m (probability ~8e-3; round-off eps |y| / (step |y'|) ~ 2e-8). Where a
+#: corner sits exactly on a stage time (H = 2 H_min: 2 H / V is then 40 steps) the history has a kink in H
+#: and :func:`~.worst_case.gradient_check` takes the matching one-sided difference (coarse Model 1, H = 40 m
+#: of 20-40 m: central 8.8e-4, one-sided 2.8e-7)
 CHECK_STEPS = {"psi_v_deg": 1e-3, "gamma_v_deg": 1e-3, "dz_v_m": 1e-3, "d_v_m": 1e-3, "age_s": 1e-2,
                "gradient_m": 1e-6, "node_deg": 1e-3}
 
@@ -54,23 +66,40 @@ def _trim_value(point: IntegralTrim, load: str) -> float:
 #: Model 1) and of a gust tuning (15)
 ENCOUNTER_BUDGET = 30.0
 GUST_BUDGET = 15.0
-#: step of the encounter's start screening: four times the search's 0.01 s (a quarter of a simulation per
-#: run; ranking only). Measured on the generic transport's Model 1 over the 27-point 3-level grid for seven
-#: root loads: peaks within 13 % of the 0.01 s ones, rank correlation >= 0.977 (at 0.02 s: 2.7 %, >= 0.997),
-#: one load's best point different, which the second start covers
+#: step of the encounter's start screening: four times the search's 0.01 s (ranking only). Measured on the
+#: generic transport over the 105-point grid Psi_V 30..90 step 10 x gamma_V -5/0/5 x Dz_V -10..10 step 5 for
+#: seven root loads: a run costs 0.26 simulations on Model 1, 0.22 on Model 4 (fixed costs per run: more than
+#: the step fraction 1/4 on the rigid model), peaks within 13 % of the 0.01 s ones; the best screened point
+#: or the second is the best at 0.01 s (or within 0.3 %) for 13 of the 14 loads. At eight times the step
+#: (0.15 / 0.12 simulations) Model 4's ranking breaks down (HTP-root bending: the second-best screened
+#: point at 0.43 of the best at 0.01 s)
 SCREEN_STEP = 4 * WAKE_VORTEX_STEP
 #: screening levels per encounter parameter (default 3): the vertical offset Dz_V at 5 (-10, -5, 0, 5, 10 m
 #: in the default box). A vortex core passing at the tailplane's height makes narrow ridges in Dz_V: on
 #: Model 1 the HTP-root bending reaches -1001 kN at Dz_V = 5.3 m (the Nelder-Mead baseline, whose start grid
 #: has Dz_V = -5/0/5), against -765 kN over the envelope's 63 cases (Dz_V = -10/0/10)
 SCREEN_LEVELS = {"dz_v_m": 5}
+#: second screening stage in the crossing angle: Psi_V at the envelope's spacing (10 deg) for the
+#: :data:`REFINE_COMBOS` best (gamma_V, Dz_V) pairs of the first stage (by their best screened peak over its
+#: Psi_V levels; the new levels fill the bracket of the pair's best level, :func:`refinement`). The peak is multimodal in Psi_V (each core passage over a lifting surface is a maximum):
+#: the Model-4 screening profiles have up to four local maxima 10-20 deg apart, and its 3-level Psi_V
+#: stage alone (30/60/90) started below the grid for the wing-root shear (grid best at Psi_V 40) and the
+#: port HTP-root bending (50). Measured over the 14 loads (Models 1, 4; 8-16 new points): with the 4 best
+#: pairs refined the best or second-best screened point is at least the 63-case grid's best (or within
+#: 0.3 %) for all; with 3 pairs one load (Model-4 port HTP, its pair ranked fourth) starts 9.5 % below it
+REFINE_SPACING = {"psi_v_deg": 10.0}
+REFINE_COMBOS = 4
 #: local searches of an encounter search (from the two best screening points, the budget shared): on Model 1
 #: one start stayed in the crossing angle's nearer local maximum for the wing-root shear (Psi_V 58 deg,
 #: 763 kN against the grid's 825 kN at 80 deg), the second start (Psi_V 90 deg) reached 859 kN
 ENCOUNTER_STARTS = 2
 #: objective scale of the encounter's local searches (:data:`~.worst_case.OBJECTIVE_SCALE`): SLSQP's first
-#: step a third of the box's size instead of about all of it (fewer line-search runs at the box's corners)
-ENCOUNTER_OBJECTIVE_SCALE = 0.3
+#: step about a tenth of the box (6 deg in Psi_V), the refined start design's spacing, instead of about all
+#: of it: the starts lie near their optima now, and each line-search point a first step overshoots costs a
+#: simulation. Measured (budget 30, the refined design): 0.1 against 0.3 gave Model-1 HTP-root bending
+#: +19.6 % / +18.4 % over the grid, fin-root bending +10.6 % / +3.0 %, Model-4 wing-root shear +8.8 % / +8.3 %,
+#: port HTP-root bending +0.0 % / +0.9 %
+ENCOUNTER_OBJECTIVE_SCALE = 0.1
 
 
 def search_encounter(point: IntegralTrim, load: str, sense: str, bounds: dict[str, tuple[float, float]],
@@ -81,8 +110,9 @@ def search_encounter(point: IntegralTrim, load: str, sense: str, bounds: dict[st
     the others as in ``base``.
 
     Forward-only screening of :func:`~.worst_case.screening_design` (the grid of :data:`SCREEN_LEVELS` levels
-    for up to three parameters: 45 points for the default three, at least ``3 starts`` points) with the step
-    :data:`SCREEN_STEP` (a quarter of a simulation each),
+    for up to three parameters: 45 points for the default three, at least ``3 starts`` points) and of its
+    refinement in Psi_V (:func:`refinement`: 8-16 points for the default box) with the step
+    :data:`SCREEN_STEP` (about a quarter of a simulation each),
     then two-phase SLSQP (:func:`~.worst_case.local_search`) from the ``starts`` best, within ``budget``
     simulation equivalents (None: no limit; shared equally by the local searches). The result is the best
     true peak (search step) met."""
@@ -95,16 +125,50 @@ def search_encounter(point: IntegralTrim, load: str, sense: str, bounds: dict[st
     dur = lambda p: encounter_of(base, names, p).suggested_duration(point.trim.speed, length)  # noqa: E731
     prob = PeakProblem(sens, dur, WAKE_VORTEX_STEP, sense, _trim_value(point, load), progress, budget)
     design = screening_design(lo, hi, 3 * starts, [SCREEN_LEVELS.get(n, 3) for n in names])
+    refine = refinement(names, lo, hi)
     res = multistart(prob, names, lo, hi, starts, design, maxiter, polish, design_step=SCREEN_STEP,
-                     objective_scale=objective_scale)
+                     objective_scale=objective_scale, refine=refine)
     res.extra.update(trim_value=prob.trim_value, duration=prob.duration(res.worst_p), step=prob.h, budget=budget,
-                     design_points=int(design.shape[0]))
+                     design_points=int(sum(e.kind == "screen" for e in res.log)))
     if check:
         res.extra["gradient_check"] = gradient_check(prob, res.worst_p, np.array([CHECK_STEPS[n] for n in names]))
     res.extra["case"] = encounter_of(base, names, res.worst_p).case_key
     res.extra["fixed"] = {n: encounter_value(base, n) for n in ("psi_v_deg", "gamma_v_deg", "dz_v_m", "d_v_m", "age_s")
                           if n not in names}
     return res, sens
+
+
+def refinement(names: list[str], lo: np.ndarray, hi: np.ndarray):
+    """The second screening stage of an encounter search (:data:`REFINE_SPACING`, :data:`REFINE_COMBOS`):
+    ``refine(design, values) -> points`` for :func:`~.worst_case.multistart`, or None if no searched
+    parameter is refined. For each of the best pairs the new levels fill the bracket of the pair's best
+    first-stage level (between its neighbouring first-stage levels: 40, 50 deg for a best at 30 deg,
+    40 ... 80 for 60 deg in the default box), where the pair's peak over the refined parameter lies
+    unless it has several maxima there."""
+    ks = [k for k, n in enumerate(names) if n in REFINE_SPACING and hi[k] > lo[k]]
+    if not ks:
+        return None
+    k = ks[0]
+    levels = np.linspace(lo[k], hi[k], max(3, int(round((hi[k] - lo[k]) / REFINE_SPACING[names[k]])) + 1))
+
+    def refine(design: np.ndarray, values: np.ndarray) -> np.ndarray:
+        others = np.delete(design, k, axis=1)
+        pairs, inverse = np.unique(others, axis=0, return_inverse=True)
+        best = np.full(pairs.shape[0], -np.inf)
+        np.maximum.at(best, inverse.ravel(), values)
+        new = []
+        for j in np.argsort(best)[::-1][:REFINE_COMBOS]:
+            rows = inverse.ravel() == j
+            have = np.sort(design[rows, k])
+            # the bracket of the pair's best first-stage level: between its neighbouring first-stage levels
+            b = int(np.searchsorted(have, design[rows, k][int(np.argmax(values[rows]))]))
+            a, c = have[max(b - 1, 0)], have[min(b + 1, have.size - 1)]
+            for v in levels:
+                if a - 1e-9 <= v <= c + 1e-9 and not np.any(np.isclose(have, v)):
+                    new.append(np.insert(pairs[j], k, v))
+        return np.array(new).reshape(-1, design.shape[1])
+
+    return refine
 
 
 def design_gust_amplitude(altitude: float, F_g: float):
@@ -180,9 +244,7 @@ def tune_1d(prob: PeakProblem, name: str, lo: float, hi: float, n_scan: int = GU
     start = H[k]
     return SearchResult([name], best.p, best.value, best.time, np.array([start]),
                         prob.evaluate(np.array([start]), False, "design")[0], prob.log, prob.simulations(),
-                        _time.perf_counter() - t0, extra={"tangent_cost_ratio": prob.tangent_ratio,
-                                                          "n_forward": len(prob.forward_times),
-                                                          "n_tangent": len(prob.tangent_times)})
+                        _time.perf_counter() - t0, extra=prob.cost_info())
 
 
 def search_gust(point: IntegralTrim, load: str, sense: str, gradient: tuple[float, float], amplitude: float | None,
@@ -339,8 +401,7 @@ def search_rudder(point: IntegralTrim, load: str, sense: str, duration: float, t
         nlp["simulation_equivalents"] = nlp["wall_seconds"] / (prob.step_seconds * round(prob.duration(p0) / step))
         res = SearchResult(names, best.p, best.value, best.time, p0, v0, prob.log,
                            prob.simulations() + nlp["simulation_equivalents"], time.perf_counter() - t_start,
-                           extra={"tangent_cost_ratio": prob.tangent_ratio if prob.tangent_times else None,
-                                  "n_forward": len(prob.forward_times), "n_tangent": len(prob.tangent_times)})
+                           extra=prob.cost_info())
     res.extra.update(trim_value=prob.trim_value, standard_inputs=std, best_standard=best_std,
                      node_times=inputs.node_times.tolist(), step=step, duration=prob.duration(res.worst_p),
                      standard_simulations=len(fprob.forward_times))
@@ -368,5 +429,5 @@ def search_rudder(point: IntegralTrim, load: str, sense: str, duration: float, t
 
 
 __all__ = ["CHECK_STEPS", "ENCOUNTER_BUDGET", "ENCOUNTER_OBJECTIVE_SCALE", "ENCOUNTER_STARTS", "GUST_BUDGET",
-           "RESIMULATION_TOL", "SCREEN_LEVELS", "SCREEN_STEP", "design_gust_amplitude", "search_encounter",
+           "REFINE_COMBOS", "REFINE_SPACING", "RESIMULATION_TOL", "SCREEN_LEVELS", "SCREEN_STEP", "design_gust_amplitude", "refinement", "search_encounter",
            "search_gust", "search_rudder", "sense_peak", "standard_rudder_inputs", "tune_1d"]
