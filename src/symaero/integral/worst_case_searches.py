@@ -67,12 +67,11 @@ def _trim_value(point: IntegralTrim, load: str) -> float:
 ENCOUNTER_BUDGET = 30.0
 GUST_BUDGET = 15.0
 #: step of the encounter's start screening: four times the search's 0.01 s (ranking only). Measured on the
-#: generic transport over the 105-point grid Psi_V 30..90 step 10 x gamma_V -5/0/5 x Dz_V -10..10 step 5 for
-#: seven root loads: a run costs 0.26 simulations on Model 1, 0.22 on Model 4 (fixed costs per run: more than
-#: the step fraction 1/4 on the rigid model), peaks within 13 % of the 0.01 s ones; the best screened point
-#: or the second is the best at 0.01 s (or within 0.3 %) for 13 of the 14 loads. At eight times the step
-#: (0.15 / 0.12 simulations) Model 4's ranking breaks down (HTP-root bending: the second-best screened
-#: point at 0.43 of the best at 0.01 s)
+#: generic transport over the 105-point lattice Psi_V 30..90 step 10 x gamma_V -5/0/5 x Dz_V -10..10 step 5
+#: for seven root loads (``benchmarks/bench_worst_case.py --landscape``): a run costs 0.27 simulations on
+#: Model 1, 0.22-0.27 on Model 4 (fixed costs per run: not the step fraction 1/4), peaks within 13 % of the
+#: 0.01 s ones. At eight times the step (0.13-0.14 simulations) Model 4's ranking breaks down (HTP-root
+#: bending: the best of the two best screened points of the start design at 0.43 of the grid's best)
 SCREEN_STEP = 4 * WAKE_VORTEX_STEP
 #: screening levels per encounter parameter (default 3): the vertical offset Dz_V at 5 (-10, -5, 0, 5, 10 m
 #: in the default box). A vortex core passing at the tailplane's height makes narrow ridges in Dz_V: on
