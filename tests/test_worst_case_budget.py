@@ -2,7 +2,7 @@
 
 A synthetic :class:`~symaero.integral.sensitivity.Sensitivity` stand-in (an analytic load history with
 exact tangents; its forward and tangent runs take controlled wall times, the tangent runs reporting
-their progress as the real one does) drives :class:`~symaero.integral.worst_case.PeakProblem` and
+their progress and the fraction done as the real one does) drives :class:`~symaero.integral.worst_case.PeakProblem` and
 :func:`~symaero.integral.worst_case.multistart` without building a model.
 """
 
@@ -29,7 +29,7 @@ class FakeSensitivity:
         self.forward, self.tangent = forward, tangent
         self.runs = {"forward": 0, "tangent": 0}
 
-    def run(self, p, t_end, h, tangent=True, progress=None, t_stop=None):
+    def run(self, p, t_end, h, tangent=True, progress=None, t_stop=None, monitor=None):
         t0 = time.perf_counter()
         n = max(1, int(np.ceil(t_end / h - 1e-9)))
         h = t_end / n
@@ -45,6 +45,8 @@ class FakeSensitivity:
                 time.sleep(self.tangent / 10)
                 if progress:
                     progress(f"t = {(k + 1) * nrun * h / 10:.2f} / {t_end:.2f} s")
+                if monitor:
+                    monitor((k + 1) / 10)
             dy = np.stack([g * a * 2 * (t - 1.0 - p[0]) / 0.1, g * (-2 * (p[1] - 0.3))], axis=1)[:, None, :]
         else:
             self.runs["forward"] += 1
@@ -132,8 +134,8 @@ def test_gradient_check_takes_the_one_sided_difference_at_a_kink():
     # y = |p_0 - 0.1| g(t) + p_1 g(t) at p_0 = 0.1: the derivative in p_0 is one-sided, the tangent (the
     # right branch here) equals the right-sided difference exactly; central stencils average the branches
     class Kink(FakeSensitivity):
-        def run(self, p, t_end, h, tangent=True, progress=None, t_stop=None):
-            r = super().run(p, t_end, h, tangent, progress, t_stop)
+        def run(self, p, t_end, h, tangent=True, progress=None, t_stop=None, monitor=None):
+            r = super().run(p, t_end, h, tangent, progress, t_stop, monitor)
             g = np.exp(-((r.t - 1.0) ** 2) / 0.1)
             y = (np.abs(p[0] - 0.1) * g + p[1] * g)[:, None]
             dy = None if r.dy is None else np.stack([g, g], axis=1)[:, None, :]

@@ -373,12 +373,13 @@ class Sensitivity:
 
     # -- integration ---------------------------------------------------------------------------
     def run(self, p: np.ndarray, t_end: float, h: float, tangent: bool = True, progress=None,
-            t_stop: float | None = None) -> SensitivityResult:
+            t_stop: float | None = None, monitor: Callable[[float], None] | None = None) -> SensitivityResult:
         """Simulate to ``t_end`` with the step ``h`` (``t_end`` divided into equal steps of at most ``h``)
         and return the outputs at the step ends, with their ``p``-tangents if ``tangent``.
 
         ``t_stop``: end the run at the first step end at or after ``t_stop`` (same steps as the run to
-        ``t_end``; outputs only up to there)."""
+        ``t_end``; outputs only up to there). ``progress(message)`` and ``monitor(fraction)`` (the share of
+        this run's steps done; an exception raised there stops the run) are called every tenth of the run."""
         t0 = time.perf_counter()
         pm, m = self.pm, self.point.model
         p = np.asarray(p, float).ravel()
@@ -486,8 +487,11 @@ class Sensitivity:
             xs, xA, hA = w_step(tab, lambda j, a, b, c: rhs(n, j, a, b, c), W.solve, (xs, xA, hA), f0, h)
             _check(xs[:, 0], float(self.point.trim.speed), "sensitivity run", (n + 1) * h)
             XS[n + 1], XA[n + 1] = xs, xA
-            if progress and (n + 1) % max(1, nrun // 10) == 0:
-                progress(f"t = {(n + 1) * h:.2f} / {t_end:.2f} s")
+            if (n + 1) % max(1, nrun // 10) == 0:
+                if progress:
+                    progress(f"t = {(n + 1) * h:.2f} / {t_end:.2f} s")
+                if monitor:
+                    monitor((n + 1) / nrun)
         if WF is not None:
             rhs0(nrun, xs, xA, hA)
         nt = nrun + 1

@@ -231,7 +231,7 @@ class PeakProblem:
         T = self.t_end(p) if callable(self.t_end) else self.t_end
         return self.h * max(1, int(np.ceil(T / self.h - 1e-9)))
 
-    def _tangent_run(self, p: np.ndarray, T: float, nfull: int, t_stop: float | None, steps: int):
+    def _tangent_run(self, p: np.ndarray, T: float, nfull: int, t_stop: float | None):
         """A run with tangents within the budget: stopped (and charged) as soon as its cost projected from
         its progress exceeds the budget left (the guard against a run slower than its estimate)."""
         t0 = time.perf_counter()
@@ -239,15 +239,11 @@ class PeakProblem:
         if self.budget is not None and self.forward_times:
             allowed = (self.budget - self.spent) * self.step_seconds * nfull  # wall seconds left
 
-            def guard(msg: str) -> None:
-                try:  # "t = a / b s": the fraction done is a over the run's own end
-                    done = float(msg.split("=")[1].split("/")[0]) / (steps * self.h)
-                except (IndexError, ValueError):
-                    return
-                if done > 0 and (time.perf_counter() - t0) / min(done, 1.0) / (1.0 - GUARD_POST_FRACTION) > allowed:
+            def guard(done: float) -> None:  # done: the fraction of this run's steps
+                if done > 0 and (time.perf_counter() - t0) / done / (1.0 - GUARD_POST_FRACTION) > allowed:
                     raise BudgetExhausted
         try:
-            return self.sens.run(p, T, self.h, tangent=True, t_stop=t_stop, progress=guard)
+            return self.sens.run(p, T, self.h, tangent=True, t_stop=t_stop, monitor=guard)
         except BudgetExhausted:
             wall = time.perf_counter() - t0
             self.spent += wall / (self.step_seconds * nfull)
@@ -276,7 +272,7 @@ class PeakProblem:
         steps = nfull if t_stop is None else min(nfull, max(1, int(np.ceil(t_stop / self.h - 1e-9))))
         self.admit(ESTIMATE_MARGIN * self.tangent_estimate(steps, nfull) if tangent else 1.0)
         if tangent:
-            r = self._tangent_run(p, T, nfull, t_stop, steps)
+            r = self._tangent_run(p, T, nfull, t_stop)
         else:
             r = self.sens.run(p, T, self.h, tangent=False)
         if r.t.size < nfull + 1:  # stopped early: pad with the forward run (tangents zero beyond)
