@@ -239,8 +239,18 @@ class PeakProblem:
         if self.budget is not None and self.forward_times:
             allowed = (self.budget - self.spent) * self.step_seconds * nfull  # wall seconds left
 
+            first: list[tuple[float, float]] = []
+
             def guard(done: float) -> None:  # done: the fraction of this run's steps
-                if done > 0 and (time.perf_counter() - t0) / done / (1.0 - GUARD_POST_FRACTION) > allowed:
+                # the cost projected at the rate since the first report: the time before it holds the
+                # one-time work of a first run with tangents (the tangent graph's construction, the
+                # compiled kernels' loading: 0.05 s on the generic transport, a tenth of a whole run)
+                now = time.perf_counter()
+                if not first:
+                    first.append((now, done))
+                    return
+                t1, d1 = first[0]
+                if done > d1 and ((now - t0) + (now - t1) / (done - d1) * (1.0 - done)) / (1.0 - GUARD_POST_FRACTION) > allowed:
                     raise BudgetExhausted
         try:
             return self.sens.run(p, T, self.h, tangent=True, t_stop=t_stop, monitor=guard)
