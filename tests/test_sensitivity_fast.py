@@ -13,41 +13,20 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 import pytest
-from conftest import MODELS
+from test_worst_case import ENC, rigid, unsteady  # noqa: F401 (the coarse models' fixtures)
 
 from symaero.aero.flow import BODY_TO_GEOMETRY
 from symaero.flight.disturbance_fields import BurnhamHallock, LineVortex, OneMinusCosineGust, VortexPair, body_points
 from symaero.flight.vortex_normalwash import VortexNormalwash
 from symaero.integral import sensitivity as sensitivity_module
 from symaero.integral.encounter import WakeEncounter
-from symaero.integral.linearise import trim_integral
-from symaero.integral.model import IntegralModel, IntegralOptions
 from symaero.integral.parameterised import encounter_field
 from symaero.integral.partitioned import PartitionedModel
 from symaero.integral.projected import CUT_GRAPH_SUPPORTED, projected_outputs, projected_small_part
 from symaero.integral.sensitivity import Sensitivity
-from symaero.model import load_model
 
-COARSE = str(MODELS / "generic_transport_coarse.toml")
-SPEED = 102.1
-ENC = ["psi_v_deg", "gamma_v_deg", "dz_v_m", "d_v_m", "age_s"]
 #: the projected stage needs casadi >= 3.7 (older versions use the inlined graphs: projected.CUT_GRAPH_SUPPORTED)
 needs_cut = pytest.mark.skipif(not CUT_GRAPH_SUPPORTED, reason=f"casadi {ca.__version__} cannot cut graphs (3.7 can)")
-
-
-def _point(number: int):
-    m = load_model(COARSE)
-    return trim_integral(IntegralModel(m, SPEED, 0.0, IntegralOptions.from_model(m, incremental_model=number)))
-
-
-@pytest.fixture(scope="module")
-def rigid():
-    return _point(1)
-
-
-@pytest.fixture(scope="module")
-def unsteady():
-    return _point(4)
 
 
 def _states(point, rng, n: int):
