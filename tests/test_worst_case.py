@@ -172,6 +172,20 @@ def test_gust_and_lag_tangents_equal_central_differences(unsteady):
     assert np.all(err < 1e-6), err
 
 
+def test_a_run_stopped_early_is_the_start_of_the_whole_run(unsteady):
+    # t_stop: the same steps (and inputs) as the run to t_end, ended at the first step end at or after
+    # t_stop; its outputs and tangents are the whole run's up to there (the same operations on inputs
+    # formed for fewer steps: equal to round-off, 1e-12 of the largest value, measured 0)
+    sens = Sensitivity(unsteady, 2, ["wing_y2p79_My", "n_z"], inputs=gust_input(unsteady, None), gust_tangents=True)
+    p = np.array([30.0, 8.0])
+    whole = sens.run(p, 1.5, 0.02)
+    part = sens.run(p, 1.5, 0.02, t_stop=0.61)
+    n = part.t.size
+    assert n == 32 and np.array_equal(part.t, whole.t[:n])
+    for a, b in ((part.y, whole.y[:n]), (part.dy, whole.dy[:n])):
+        assert np.all(np.abs(a - b).max(axis=0) <= 1e-12 * np.abs(b).max(axis=0))
+
+
 def test_rudder_node_tangents_equal_central_differences(flexible_steady):
     sens = Sensitivity(flexible_steady, 4, ["vtp_z1p85_My", "beta"], inputs=rudder_input(flexible_steady, 2.0, 4))
     err = _fd_errors(sens, np.array([5.0, -3.0, 2.0, 4.0]), 2.0, 0.02, [1e-3] * 4)

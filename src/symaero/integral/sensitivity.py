@@ -390,20 +390,22 @@ class Sensitivity:
         nS, nA, nz, nw = pm.nS, pm.nA, pm.nz, pm.nw
         W = pm.w_solver(tab.gamma * h, self.x0_s, self.u0)
         s = tab.stages
-        times = (np.arange(nsteps + 1)[:, None] + tab.c[None, :]) * h
+        nrun = nsteps if t_stop is None else min(nsteps, max(1, int(np.ceil(t_stop / h - 1e-9))))
+        # the inputs of the steps run (a run stopped at t_stop needs no later ones)
+        times = (np.arange(nrun + 1)[:, None] + tab.c[None, :]) * h
         inp = self.inputs(times.ravel(), p)
-        U = inp.u.reshape(nsteps + 1, s, -1)
+        U = inp.u.reshape(nrun + 1, s, -1)
         Wg = inp.w
-        zg = (Wg @ pm.Cg.T).reshape(nsteps + 1, s, 2 * nz)
-        bg = (Wg[:, nw:] @ pm.E1G.T).reshape(nsteps + 1, s, nA) if nA and np.any(Wg[:, nw:]) else None
+        zg = (Wg @ pm.Cg.T).reshape(nrun + 1, s, 2 * nz)
+        bg = (Wg[:, nw:] @ pm.E1G.T).reshape(nrun + 1, s, nA) if nA and np.any(Wg[:, nw:]) else None
         dU = dzg = dbg = None
         if n_p:
             nt = times.size
-            dU = (inp.du if inp.du is not None else np.zeros((nt, m.inputs.size, n_p))).reshape(nsteps + 1, s, -1, n_p)
+            dU = (inp.du if inp.du is not None else np.zeros((nt, m.inputs.size, n_p))).reshape(nrun + 1, s, -1, n_p)
             if inp.dw is not None:
-                dzg = np.einsum("zw,twk->tzk", pm.Cg, inp.dw, optimize=True).reshape(nsteps + 1, s, 2 * nz, n_p)
+                dzg = np.einsum("zw,twk->tzk", pm.Cg, inp.dw, optimize=True).reshape(nrun + 1, s, 2 * nz, n_p)
                 if nA:
-                    dbg = np.einsum("aw,twk->tak", pm.E1G, inp.dw[:, nw:], optimize=True).reshape(nsteps + 1, s, nA, n_p)
+                    dbg = np.einsum("aw,twk->tak", pm.E1G, inp.dw[:, nw:], optimize=True).reshape(nrun + 1, s, nA, n_p)
         ncol = 1 + n_p
         vort = self._vortex
         if n_p:
@@ -411,7 +413,6 @@ class Sensitivity:
             seed_u = inp.du is not None
             stage_tan = self._stage_tangent(seed_z, seed_u)
         nS_, nuA, nwf = self._n_out
-        nrun = nsteps if t_stop is None else min(nsteps, max(1, int(np.ceil(t_stop / h - 1e-9))))
         WF = np.zeros((nrun + 1, 2 * nw, ncol)) if nwf or vort is not None else None  # field at the step ends
 
         last: list = [np.zeros(0), None]
@@ -499,7 +500,7 @@ class Sensitivity:
         Uo = U[:nt, 0]
         if self.K is not None:
             Uo = Uo + (XS[:, :, 0] - self.x0_s) @ self.K.T
-        Wo = Wg.reshape(nsteps + 1, s, -1)[:nt, 0].copy()
+        Wo = Wg.reshape(nrun + 1, s, -1)[:nt, 0].copy()
         if WF is not None:
             Wo += WF[:, :, 0]
         nK = len(self.kidx)
@@ -539,7 +540,7 @@ class Sensitivity:
             if inp.dw is not None:
                 if not self.gust_tangents:
                     raise ValueError("the inputs give gust tangents: build the Sensitivity with gust_tangents=True")
-                dWs.append(inp.dw.reshape(nsteps + 1, s, 2 * nw, n_p)[:nt, 0])
+                dWs.append(inp.dw.reshape(nrun + 1, s, 2 * nw, n_p)[:nt, 0])
             if WF is not None:
                 dWs.append(WF[:, :, 1:])
             JLf = JL.reshape(nt * nK, -1)
