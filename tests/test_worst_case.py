@@ -367,3 +367,13 @@ def test_simulate_cs25_gust_reports_the_design_amplitude():
     assert abs(json.loads(out)["amplitude"] - design_gust_velocity(60.0, 0.0, 0.8)) < 1e-12
     code, _, err = run_cli("simulate", COARSE, "--input", "gust-1cos", "--cs25", "--amplitude", "3", "--duration", "1")
     assert code == 2 and "--cs25" in err
+
+
+def test_search_history_figure_shows_the_running_worst():
+    # the "worst so far" line of search_history.png: running max / min / largest magnitude (signed)
+    from symaero.commands.worst_case import _running_worst
+
+    v = np.array([-2.0, 5.0, -7.0, 3.0, -1.0, 8.0])
+    assert _running_worst(v, "max").tolist() == [-2, 5, 5, 5, 5, 8]
+    assert _running_worst(v, "min").tolist() == [-2, -2, -7, -7, -7, -7]
+    assert _running_worst(v, "abs").tolist() == [-2, 5, -7, -7, -7, 8]

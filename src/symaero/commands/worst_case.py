@@ -318,11 +318,14 @@ def _write_dir(folder: Path, res, sens, case_name: str, summary: dict, model_nam
 
     fig, ax = plt.subplots(figsize=(7, 3.5))
     v = np.array([e.value for e in res.log])
+    spent = np.cumsum([e.cost for e in res.log])  # simulation equivalents after each run
+    screen = np.array([e.kind == "screen" for e in res.log])
     ylabel, ys = _load_axis(summary["load"])
-    ax.plot(np.arange(v.size) + 1, ys * v, ".", label="evaluations")
-    ax.plot(np.arange(v.size) + 1, ys * (np.maximum.accumulate(v) if summary["sense"] == "max" else
-            (np.minimum.accumulate(v) if summary["sense"] == "min" else v)), "-", label="best so far")
-    ax.set_xlabel("simulation")
+    if screen.any():
+        ax.plot(spent[screen], ys * v[screen], "x", color="0.6", ms=4, label="screening (coarse step, ranking only)")
+    ax.plot(spent[~screen], ys * v[~screen], ".", label="simulations")
+    ax.step(spent[~screen], ys * _running_worst(v[~screen], summary["sense"]), "-", where="post", label="worst so far")
+    ax.set_xlabel("simulation equivalents spent")
     ax.set_ylabel(ylabel)
     ax.ticklabel_format(axis="y", useOffset=False)
     ax.set_title(f"worst-case search over {summary['over']}: peak of {summary['load']} ({summary['sense']})")
@@ -336,16 +339,30 @@ def _write_dir(folder: Path, res, sens, case_name: str, summary: dict, model_nam
     for n in ("alpha", "beta"):
         axs[1].plot(sim.t, np.rad2deg(sim.output(n)), label=f"{n} [deg]")
     axs[1].legend()
+    axs[1].set_ylabel("flow angle [deg]")
     for n in sim.input_names:
         if n in ("rudder", "elevator", "aileron"):
             axs[2].plot(sim.t, np.rad2deg(sim.u[:, sim.input_names.index(n)]), label=f"{n} [deg]")
     axs[2].legend()
+    axs[2].set_ylabel("control deflection [deg]")
     axs[2].set_xlabel("t [s]")
-    fig.suptitle(f"worst case: {summary['over']}")
+    case = f" {res.extra['case']}" if "case" in res.extra else ""
+    fig.suptitle(f"worst case over {summary['over']}{case}: {summary['load']} = {ys * res.worst_value:,.1f} "
+                 f"{ylabel.rsplit('[', 1)[-1].rstrip(']') if '[' in ylabel else ''} at t = {res.worst_time:.2f} s")
     savefig_atomic(fig, folder / "worst_case.png", dpi=110)
     plt.close(fig)
     if case_name == "rudder-history":
         _rudder_plot(folder, res, sim, summary, plt)
+
+
+def _running_worst(values, sense: str):
+    """The worst value met so far along a search: the running maximum, minimum or largest magnitude (signed)."""
+    import numpy as np
+
+    measure = {"max": values, "min": -values, "abs": np.abs(values)}[sense]
+    best = np.maximum.accumulate(measure)
+    idx = np.maximum.accumulate(np.where(measure >= best, np.arange(values.size), 0))
+    return values[idx]
 
 
 def _load_axis(name: str) -> tuple[str, float]:
