@@ -272,6 +272,7 @@ class Sensitivity:
         self.out = ca.Function("y_K", [xo, uo, L], [y])
         self.out_jac = ca.Function("y_K_jac", [xo, uo, L], [y, ca.jacobian(y, ca.vertcat(xo, uo, L))])
         self._w_tangents = self.gust_tangents or field is not None
+        self._rigid = None  # the rigid-state slices the vortex kernel reads (set with the kernel)
         if self._vortex is not None:
             lay = m.layouts.structural
             self._rigid = [lay[k] for k in ("r_G", "Theta", "V_B", "omega_B")]
@@ -416,7 +417,7 @@ class Sensitivity:
         WF = np.zeros((nrun + 1, 2 * nw, ncol)) if nwf or vort is not None else None  # field at the step ends
 
         last: list = [np.zeros(0), None]
-        rig = getattr(self, "_rigid", None)
+        rig = self._rigid
 
         def rhs(n: int, j: int, ys, yA, yh):
             z = np.zeros((2 * nz, ncol))
